@@ -1,0 +1,287 @@
+//! The plugin traits for contact laws and the model that composes them.
+
+use std::fmt::Debug;
+
+use glam::DVec3;
+use snow_core::{HistoryField, MaterialTable, ParamError, StepContext};
+
+use crate::geometry::ContactGeometry;
+
+/// What a normal law returns for one contact.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct NormalForce {
+    /// Normal force on j along the normal, N; positive pushes the pair apart.
+    pub force: f64,
+    /// Current tangent stiffness dF/dδ, N/m (tangential laws may scale with it).
+    pub stiffness: f64,
+    /// Elastic energy stored in the contact (recoverable on unloading), J.
+    pub energy: f64,
+}
+
+/// What a tangential law returns for one contact.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct TangentialForce {
+    /// Tangential force on j, N (in the tangent plane).
+    pub force: DVec3,
+    /// Elastic energy stored in the tangential spring, J.
+    pub energy: f64,
+    /// True if the contact slides (the Coulomb limit is active).
+    pub sliding: bool,
+}
+
+/// Scale of a pair, for stiffness estimates behind the critical time step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StiffnessQuery {
+    /// Effective radius, m.
+    pub effective_radius: f64,
+    /// Effective mass, kg.
+    pub effective_mass: f64,
+    /// Material pair index.
+    pub material_pair: u32,
+    /// Largest overlap expected, m (for laws whose stiffness grows with overlap).
+    pub max_overlap: f64,
+}
+
+/// A normal contact law: the force along the line of centres.
+///
+/// A law declares its per-contact history ([`NormalLaw::history_fields`]);
+/// the engine keeps one slice of that length per contact, zeroed when the
+/// contact first touches and reset when the grains separate. The per-contact
+/// method [`NormalLaw::force`] is the law; [`NormalLaw::force_batch`] is the
+/// one the engine calls, once per chunk of contacts. Built-in laws override
+/// it with a tight loop over the same kernel, so there is one implementation.
+pub trait NormalLaw: Send + Sync + Debug {
+    /// Name of the law, e.g. `"WaltonBraun"`.
+    fn name(&self) -> &'static str;
+
+    /// Per-contact history, with units.
+    fn history_fields(&self) -> &'static [HistoryField] {
+        &[]
+    }
+
+    /// Number of history values per contact.
+    fn history_len(&self) -> usize {
+        self.history_fields().len()
+    }
+
+    /// Reads what the law needs from the material table (mixing rules) and
+    /// validates it. Called once by the simulation builder.
+    fn prepare(&mut self, _materials: &MaterialTable) -> Result<(), ParamError> {
+        Ok(())
+    }
+
+    /// Largest stiffness the law can reach for a pair of this scale, N/m.
+    fn max_stiffness(&self, query: &StiffnessQuery) -> f64;
+
+    /// Force of one contact; may update its history slice.
+    fn force(&self, geometry: &ContactGeometry, history: &mut [f64], ctx: &StepContext) -> NormalForce;
+
+    /// Forces of a chunk of contacts: `history` holds `history_len()` values
+    /// per contact, back to back; `out` has one entry per contact.
+    fn force_batch(
+        &self,
+        geometry: &[ContactGeometry],
+        history: &mut [f64],
+        ctx: &StepContext,
+        out: &mut [NormalForce],
+    ) {
+        let w = self.history_len();
+        for (k, (g, o)) in geometry.iter().zip(out.iter_mut()).enumerate() {
+            *o = self.force(g, &mut history[k * w..(k + 1) * w], ctx);
+        }
+    }
+}
+
+/// A tangential contact law: friction in the tangent plane.
+///
+/// It receives the normal law's result as an argument (never through shared
+/// state), so the call order is explicit. Same history and batch contract
+/// as [`NormalLaw`].
+pub trait TangentialLaw: Send + Sync + Debug {
+    /// Name of the law, e.g. `"CoulombSpring"`.
+    fn name(&self) -> &'static str;
+
+    /// Per-contact history, with units.
+    fn history_fields(&self) -> &'static [HistoryField] {
+        &[]
+    }
+
+    /// Number of history values per contact.
+    fn history_len(&self) -> usize {
+        self.history_fields().len()
+    }
+
+    /// See [`NormalLaw::prepare`].
+    fn prepare(&mut self, _materials: &MaterialTable) -> Result<(), ParamError> {
+        Ok(())
+    }
+
+    /// Largest tangential stiffness for a pair of this scale, N/m.
+    fn max_stiffness(&self, query: &StiffnessQuery) -> f64;
+
+    /// Tangential force of one contact.
+    fn force(
+        &self,
+        geometry: &ContactGeometry,
+        normal: &NormalForce,
+        history: &mut [f64],
+        ctx: &StepContext,
+    ) -> TangentialForce;
+
+    /// Tangential forces of a chunk of contacts (see [`NormalLaw::force_batch`]).
+    fn force_batch(
+        &self,
+        geometry: &[ContactGeometry],
+        normal: &[NormalForce],
+        history: &mut [f64],
+        ctx: &StepContext,
+        out: &mut [TangentialForce],
+    ) {
+        let w = self.history_len();
+        for (k, ((g, n), o)) in geometry.iter().zip(normal).zip(out.iter_mut()).enumerate() {
+            *o = self.force(g, n, &mut history[k * w..(k + 1) * w], ctx);
+        }
+    }
+}
+
+/// No friction: the tangential force is always zero.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Frictionless;
+
+impl TangentialLaw for Frictionless {
+    fn name(&self) -> &'static str {
+        "Frictionless"
+    }
+
+    fn max_stiffness(&self, _query: &StiffnessQuery) -> f64 {
+        0.0
+    }
+
+    fn force(&self, _g: &ContactGeometry, _n: &NormalForce, _h: &mut [f64], _ctx: &StepContext) -> TangentialForce {
+        TangentialForce::default()
+    }
+
+    fn force_batch(
+        &self,
+        _g: &[ContactGeometry],
+        _n: &[NormalForce],
+        _h: &mut [f64],
+        _ctx: &StepContext,
+        out: &mut [TangentialForce],
+    ) {
+        out.fill(TangentialForce::default());
+    }
+}
+
+/// Force and torques of one pair, as the engine applies them.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PairForce {
+    /// Force on j, N (its opposite acts on i).
+    pub force: DVec3,
+    /// Torque on i about its centre, N m.
+    pub torque_first: DVec3,
+    /// Torque on j about its centre, N m.
+    pub torque_second: DVec3,
+}
+
+impl PairForce {
+    /// Applies a normal and tangential force at the contact point of `g`.
+    /// Torques follow from the lever arms, so that
+    /// `τ_i + τ_j + x_i × (−F) + x_j × F = 0` (moment balance) holds.
+    #[inline]
+    pub fn at_contact(g: &ContactGeometry, normal: f64, tangential: DVec3) -> Self {
+        let force = normal * g.normal + tangential;
+        let m = g.normal.cross(tangential);
+        PairForce { force, torque_first: -g.lever[0] * m, torque_second: -g.lever[1] * m }
+    }
+}
+
+/// Reusable per-thread buffers for [`ContactModel::evaluate`].
+#[derive(Debug, Clone, Default)]
+pub struct ContactScratch {
+    normal: Vec<NormalForce>,
+    tangential: Vec<TangentialForce>,
+}
+
+/// A contact law composed of one normal and one tangential sub-law.
+///
+/// The history of a contact is the normal law's fields followed by the
+/// tangential law's ([`ContactModel::history_fields`]).
+#[derive(Debug)]
+pub struct ContactModel {
+    normal: Box<dyn NormalLaw>,
+    tangential: Box<dyn TangentialLaw>,
+}
+
+impl ContactModel {
+    /// Composes a normal and a tangential law.
+    pub fn new(normal: Box<dyn NormalLaw>, tangential: Box<dyn TangentialLaw>) -> Self {
+        Self { normal, tangential }
+    }
+
+    /// The normal law.
+    pub fn normal(&self) -> &dyn NormalLaw {
+        self.normal.as_ref()
+    }
+
+    /// The tangential law.
+    pub fn tangential(&self) -> &dyn TangentialLaw {
+        self.tangential.as_ref()
+    }
+
+    /// History values of the normal law per contact.
+    pub fn normal_history_len(&self) -> usize {
+        self.normal.history_len()
+    }
+
+    /// History values of the tangential law per contact.
+    pub fn tangential_history_len(&self) -> usize {
+        self.tangential.history_len()
+    }
+
+    /// All history fields: normal first, then tangential.
+    pub fn history_fields(&self) -> Vec<HistoryField> {
+        let mut v = self.normal.history_fields().to_vec();
+        v.extend_from_slice(self.tangential.history_fields());
+        v
+    }
+
+    /// Prepares both laws for the materials of a scene.
+    pub fn prepare(&mut self, materials: &MaterialTable) -> Result<(), ParamError> {
+        self.normal.prepare(materials)?;
+        self.tangential.prepare(materials)
+    }
+
+    /// Largest normal and tangential stiffness for a pair of this scale, N/m.
+    pub fn max_stiffness(&self, query: &StiffnessQuery) -> (f64, f64) {
+        (self.normal.max_stiffness(query), self.tangential.max_stiffness(query))
+    }
+
+    /// Forces of a chunk of touching contacts: one virtual call per sub-law.
+    /// `normal_history` and `tangential_history` hold each law's values per
+    /// contact back to back. Writes one [`PairForce`] per contact into `out`
+    /// and returns the elastic energy stored in the chunk, J.
+    pub fn evaluate(
+        &self,
+        geometry: &[ContactGeometry],
+        normal_history: &mut [f64],
+        tangential_history: &mut [f64],
+        ctx: &StepContext,
+        scratch: &mut ContactScratch,
+        out: &mut [PairForce],
+    ) -> f64 {
+        let n = geometry.len();
+        scratch.normal.resize(n, NormalForce::default());
+        scratch.tangential.resize(n, TangentialForce::default());
+        let normal = &mut scratch.normal[..n];
+        let tangential = &mut scratch.tangential[..n];
+        self.normal.force_batch(geometry, normal_history, ctx, normal);
+        self.tangential.force_batch(geometry, normal, tangential_history, ctx, tangential);
+        let mut energy = 0.0;
+        for (k, o) in out[..n].iter_mut().enumerate() {
+            *o = PairForce::at_contact(&geometry[k], normal[k].force, tangential[k].force);
+            energy += normal[k].energy + tangential[k].energy;
+        }
+        energy
+    }
+}

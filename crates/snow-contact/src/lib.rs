@@ -1,0 +1,29 @@
+//! # snow-contact
+//!
+//! Contact kinematics ([`ContactGeometry`]) and swappable contact laws:
+//! object-safe [`NormalLaw`] and [`TangentialLaw`] traits, composed by a
+//! [`ContactModel`]. Built-in laws:
+//!
+//! | slot | law | history |
+//! |---|---|---|
+//! | normal | [`normal::WaltonBraun`] (elastic–plastic, hysteretic) | max overlap |
+//! | normal | [`normal::LinearSpringDashpot`] (Hooke, reference) | – |
+//! | normal | [`normal::Hertz`] (reference, with damping) | – |
+//! | tangential | [`tangential::CoulombSpring`] | spring (3) |
+//! | tangential | [`tangential::WaltonBraunFriction`] | force, turning point, N (7) |
+//! | tangential | [`tangential::Mindlin`] (Hertz–Mindlin, reference) | spring (3) |
+//! | tangential | [`Frictionless`] | – |
+//!
+//! Sign conventions: the normal points from the first grain i to the second
+//! j; a law returns the force on j; velocities are of j relative to i.
+
+pub mod geometry;
+pub mod law;
+pub mod normal;
+pub mod tangential;
+
+pub use geometry::{Body, ContactGeometry};
+pub use law::{
+    ContactModel, ContactScratch, Frictionless, NormalForce, NormalLaw, PairForce, StiffnessQuery, TangentialForce,
+    TangentialLaw,
+};

@@ -1,0 +1,168 @@
+use snow_core::error::{check_half_open, check_positive};
+use snow_core::{HistoryField, ParamError, StepContext};
+
+use crate::geometry::ContactGeometry;
+use crate::law::{NormalForce, NormalLaw, StiffnessQuery};
+
+/// Walton–Braun linear hysteretic (elastic–plastic) normal contact.
+///
+/// # Model
+/// With overlap α and its largest value so far α_max:
+/// - loading (α ≥ α_max): F = K₁ α;
+/// - unloading and reloading: F = K₂ (α − α₀), α₀ = α_max (1 − K₁/K₂), the
+///   permanent (plastic) overlap;
+/// - F is clipped to [0, K₁ α]: never tensile, and reloading rejoins the
+///   loading line at α_max.
+///
+/// A binary collision at speed v₀ rebounds at e v₀ with e = √(K₁/K₂)
+/// exactly, whatever v₀; the force acts for t_c = (π/2)√(m*/K₁)(1 + e).
+///
+/// # Parameters
+/// | symbol | unit | meaning |
+/// |---|---|---|
+/// | K₁ | N/m | loading stiffness |
+/// | K₂ | N/m | unloading/reloading stiffness, K₂ ≥ K₁ |
+///
+/// # State
+/// `max_overlap` (m): α_max, reset when the grains separate (α ≤ 0).
+///
+/// # Elastic energy
+/// The energy recovered on unloading, F²/(2 K₂).
+///
+/// # Validity
+/// Rate-independent restitution; stiffness independent of overlap (no
+/// Hertzian stiffening). Walton (1993) lets K₂ grow with α_max for
+/// velocity-dependent restitution; not modelled here.
+///
+/// # References
+/// Walton & Braun 1986, J. Rheol. 30(5):949; Walton 1993, Mech. Mater. 16:239.
+///
+/// # Example
+/// ```
+/// use snow_contact::normal::WaltonBraun;
+/// let law = WaltonBraun::from_restitution(1.0e5, 0.5).unwrap();
+/// assert!((law.unloading_stiffness() - 4.0e5).abs() < 1e-6);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WaltonBraun {
+    k1: f64,
+    k2: f64,
+}
+
+const FIELDS: [HistoryField; 1] = [HistoryField::new("max_overlap", "m")];
+
+impl WaltonBraun {
+    /// From loading stiffness `k1` and unloading stiffness `k2` (N/m, 0 < k1 ≤ k2).
+    pub fn new(k1: f64, k2: f64) -> Result<Self, ParamError> {
+        check_positive("loading stiffness k1", k1, "N/m")?;
+        check_positive("unloading stiffness k2", k2, "N/m")?;
+        if k2 < k1 {
+            return Err(ParamError::OutOfRange {
+                field: "unloading stiffness k2",
+                value: k2,
+                unit: "N/m",
+                valid: "[k1, inf): k2 must not be below k1",
+            });
+        }
+        Ok(Self { k1, k2 })
+    }
+
+    /// From loading stiffness `k1` (N/m) and restitution `e` in (0, 1]: K₂ = K₁/e².
+    pub fn from_restitution(k1: f64, e: f64) -> Result<Self, ParamError> {
+        check_half_open("restitution", e, 0.0, 1.0, "1", "(0, 1]")?;
+        Self::new(k1, k1 / (e * e))
+    }
+
+    /// Loading stiffness K₁, N/m.
+    pub fn loading_stiffness(&self) -> f64 {
+        self.k1
+    }
+
+    /// Unloading stiffness K₂, N/m.
+    pub fn unloading_stiffness(&self) -> f64 {
+        self.k2
+    }
+
+    /// Coefficient of restitution √(K₁/K₂).
+    pub fn restitution(&self) -> f64 {
+        (self.k1 / self.k2).sqrt()
+    }
+
+    #[inline(always)]
+    fn kernel(&self, overlap: f64, history: &mut [f64]) -> NormalForce {
+        let max_overlap = history[0].max(overlap);
+        history[0] = max_overlap;
+        let plastic = max_overlap * (1.0 - self.k1 / self.k2);
+        let loading = self.k1 * overlap;
+        let unloading = self.k2 * (overlap - plastic);
+        let (force, stiffness) = if unloading >= loading {
+            (loading, self.k1)
+        } else if unloading > 0.0 {
+            (unloading, self.k2)
+        } else {
+            (0.0, 0.0)
+        };
+        NormalForce { force, stiffness, energy: 0.5 * force * force / self.k2 }
+    }
+}
+
+impl NormalLaw for WaltonBraun {
+    fn name(&self) -> &'static str {
+        "WaltonBraun"
+    }
+
+    fn history_fields(&self) -> &'static [HistoryField] {
+        &FIELDS
+    }
+
+    fn max_stiffness(&self, _q: &StiffnessQuery) -> f64 {
+        self.k2
+    }
+
+    fn force(&self, g: &ContactGeometry, history: &mut [f64], _ctx: &StepContext) -> NormalForce {
+        self.kernel(g.overlap, history)
+    }
+
+    fn force_batch(&self, g: &[ContactGeometry], history: &mut [f64], _ctx: &StepContext, out: &mut [NormalForce]) {
+        for ((g, h), o) in g.iter().zip(history.chunks_exact_mut(1)).zip(out.iter_mut()) {
+            *o = self.kernel(g.overlap, h);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn at(law: &WaltonBraun, overlap: f64, h: &mut [f64]) -> f64 {
+        law.kernel(overlap, h).force
+    }
+
+    #[test]
+    fn loading_unloading_and_reloading_paths() {
+        let law = WaltonBraun::new(1.0, 4.0).expect("valid");
+        let mut h = [0.0];
+        assert_eq!(at(&law, 1.0, &mut h), 1.0);
+        assert_eq!(at(&law, 2.0, &mut h), 2.0);
+        // unloading along K2 about α0 = 2 (1 − 1/4) = 1.5
+        assert!((at(&law, 1.75, &mut h) - 1.0).abs() < 1e-12);
+        assert_eq!(at(&law, 1.5, &mut h), 0.0);
+        assert_eq!(at(&law, 1.2, &mut h), 0.0);
+        // reloading along K2 rejoins K1 at α_max, then loads along K1
+        assert!((at(&law, 1.9, &mut h) - 1.6).abs() < 1e-12);
+        assert!((at(&law, 2.0, &mut h) - 2.0).abs() < 1e-12);
+        assert!((at(&law, 2.5, &mut h) - 2.5).abs() < 1e-12);
+        assert_eq!(h[0], 2.5);
+    }
+
+    #[test]
+    fn bad_parameters_are_rejected() {
+        assert!(WaltonBraun::new(2.0, 1.0).is_err());
+        assert!(WaltonBraun::new(0.0, 1.0).is_err());
+        assert!(WaltonBraun::new(f64::INFINITY, 1.0).is_err());
+        assert!(WaltonBraun::from_restitution(1.0, 0.0).is_err());
+        assert!(WaltonBraun::from_restitution(1.0, 1.2).is_err());
+        let law = WaltonBraun::from_restitution(2.0, 0.5).expect("valid");
+        assert_eq!(law.unloading_stiffness(), 8.0);
+    }
+}

@@ -1,0 +1,38 @@
+//! # snow-core
+//!
+//! The data of a snow-dem scene: grains as a structure of arrays
+//! ([`Particles`]), [`Material`]s, plane [`Wall`]s, the axis-aligned
+//! [`Domain`], pair keys and [`PairStore`]s with per-pair history, the
+//! [`NeighbourGrid`], the [`StepContext`] every law receives, and the typed
+//! [`ParamError`] for bad input. SI units throughout.
+
+pub mod error;
+pub mod grid;
+pub mod material;
+pub mod pair;
+pub mod particles;
+pub mod wall;
+
+pub use error::ParamError;
+pub use grid::NeighbourGrid;
+pub use material::{Material, MaterialId, MaterialPair, MaterialTable};
+pub use pair::{HistoryField, MergeReport, PairKey, PairStore};
+pub use particles::{KinematicsMut, MotionKind, ParticleSpec, ParticleTag, Particles};
+pub use wall::{Domain, Wall};
+
+/// What every law is told about the current step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub struct StepContext {
+    /// Time step, s.
+    pub dt: f64,
+    /// Simulated time at the start of the step, s.
+    pub time: f64,
+}
+
+impl StepContext {
+    /// A context with time step `dt` (s) at time `time` (s).
+    pub fn new(dt: f64, time: f64) -> Self {
+        Self { dt, time }
+    }
+}

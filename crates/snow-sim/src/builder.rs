@@ -1,0 +1,308 @@
+//! Building a simulation: every parameter is checked here, once.
+
+use std::sync::Arc;
+
+use glam::DVec3;
+use snow_contact::{ContactModel, StiffnessQuery};
+use snow_core::error::{check_finite_vec, check_positive};
+use snow_core::{Domain, MaterialTable, MotionKind, NeighbourGrid, Particles, Wall};
+use snow_integrate::{CriticalTimeStep, Integrator, LocalDamping, StabilityMonitor, VelocityVerlet};
+
+use crate::engine::{ContactEngine, ForceStats};
+use crate::error::SetupError;
+use crate::simulation::Simulation;
+
+/// How the time step is chosen.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TimeStep {
+    /// This step, s. Rejected if above the critical step.
+    Fixed(f64),
+    /// `safety` (in (0, 1]) times the critical step.
+    Auto {
+        /// Fraction of the critical step.
+        safety: f64,
+    },
+}
+
+impl Default for TimeStep {
+    fn default() -> Self {
+        TimeStep::Auto { safety: 0.2 }
+    }
+}
+
+/// Builds a [`Simulation`]. Grains, materials and a contact model are
+/// required; everything else has a default.
+///
+/// | setting | default |
+/// |---|---|
+/// | gravity | zero |
+/// | time step | [`TimeStep::Auto`] with safety 0.2 |
+/// | integrator | [`VelocityVerlet`] |
+/// | Verlet skin | 0.1 × largest diameter |
+/// | threads | rayon's global pool |
+/// | local damping | off |
+/// | stability checks | every 10 steps (and before every observation) |
+///
+/// ```
+/// use snow_dem::prelude::*;
+/// let materials = MaterialTable::single(Material::ICE).unwrap();
+/// let mut grains = Particles::new();
+/// grains.add(ParticleSpec::new(DVec3::new(0.0, 0.0, 0.6e-3), 0.5e-3), &materials).unwrap();
+/// let model = ContactModel::new(
+///     Box::new(WaltonBraun::from_restitution(1.0e5, 0.5).unwrap()),
+///     Box::new(CoulombSpring::new(2.0e4 / 0.7).unwrap()),
+/// );
+/// let mut sim = SimulationBuilder::new(grains, materials, model)
+///     .wall(Wall::new(DVec3::ZERO, DVec3::Z).unwrap())
+///     .gravity(DVec3::new(0.0, 0.0, -9.81))
+///     .build()
+///     .unwrap();
+/// sim.run(100).unwrap();
+/// assert!(sim.time() > 0.0);
+/// ```
+#[derive(Debug)]
+pub struct SimulationBuilder {
+    particles: Particles,
+    materials: MaterialTable,
+    model: ContactModel,
+    walls: Vec<Wall>,
+    gravity: DVec3,
+    time_step: TimeStep,
+    integrator: Box<dyn Integrator>,
+    skin: Option<f64>,
+    threads: Option<usize>,
+    damping: Option<LocalDamping>,
+    monitor: StabilityMonitor,
+    monitor_every: u64,
+    domain: Option<Domain>,
+    max_overlap: f64,
+    reorder: bool,
+}
+
+impl SimulationBuilder {
+    /// A builder for these grains, materials and contact model.
+    pub fn new(particles: Particles, materials: MaterialTable, model: ContactModel) -> Self {
+        Self {
+            particles,
+            materials,
+            model,
+            walls: Vec::new(),
+            gravity: DVec3::ZERO,
+            time_step: TimeStep::default(),
+            integrator: Box::new(VelocityVerlet),
+            skin: None,
+            threads: None,
+            damping: None,
+            monitor: StabilityMonitor::default(),
+            monitor_every: 10,
+            domain: None,
+            max_overlap: 0.02,
+            reorder: true,
+        }
+    }
+
+    /// Adds a wall.
+    pub fn wall(mut self, wall: Wall) -> Self {
+        self.walls.push(wall);
+        self
+    }
+
+    /// Adds several walls.
+    pub fn walls(mut self, walls: impl IntoIterator<Item = Wall>) -> Self {
+        self.walls.extend(walls);
+        self
+    }
+
+    /// Gravity, m/s².
+    pub fn gravity(mut self, g: DVec3) -> Self {
+        self.gravity = g;
+        self
+    }
+
+    /// The time step.
+    pub fn time_step(mut self, ts: TimeStep) -> Self {
+        self.time_step = ts;
+        self
+    }
+
+    /// The integrator.
+    pub fn integrator(mut self, integrator: Box<dyn Integrator>) -> Self {
+        self.integrator = integrator;
+        self
+    }
+
+    /// Verlet skin of the neighbour grid, m.
+    pub fn skin(mut self, skin: f64) -> Self {
+        self.skin = Some(skin);
+        self
+    }
+
+    /// Runs the simulation on its own pool of `threads` worker threads.
+    pub fn threads(mut self, threads: usize) -> Self {
+        self.threads = Some(threads);
+        self
+    }
+
+    /// Cundall local damping (quasi-static runs only).
+    pub fn local_damping(mut self, damping: LocalDamping) -> Self {
+        self.damping = Some(damping);
+        self
+    }
+
+    /// The stability monitor and how often it runs (steps, ≥ 1).
+    pub fn stability(mut self, monitor: StabilityMonitor, every: u64) -> Self {
+        self.monitor = monitor;
+        self.monitor_every = every.max(1);
+        self
+    }
+
+    /// A domain: grains must start and stay inside it.
+    pub fn domain(mut self, domain: Domain) -> Self {
+        self.domain = Some(domain);
+        self
+    }
+
+    /// Largest expected overlap as a fraction of the grain radius, for the
+    /// stiffness estimate of laws that stiffen with overlap (default 0.02).
+    pub fn expected_overlap(mut self, fraction: f64) -> Self {
+        self.max_overlap = fraction;
+        self
+    }
+
+    /// Whether the grains are reordered in cell order at each neighbour
+    /// rebuild, for memory locality (default true; tags never change).
+    pub fn reorder(mut self, reorder: bool) -> Self {
+        self.reorder = reorder;
+        self
+    }
+
+    /// Checks everything and builds the simulation.
+    pub fn build(mut self) -> Result<Simulation, SetupError> {
+        if self.particles.is_empty() {
+            return Err(SetupError::Missing("at least one grain"));
+        }
+        check_finite_vec("gravity", self.gravity)?;
+        check_positive("expected overlap fraction", self.max_overlap, "1")?;
+        for &m in self.particles.material() {
+            self.materials.get(m)?;
+        }
+        for w in &self.walls {
+            self.materials.get(w.material)?;
+        }
+        if let Some(d) = &self.domain {
+            for i in 0..self.particles.len() {
+                if !d.contains(self.particles.position[i]) {
+                    return Err(SetupError::OutsideDomain {
+                        grain: self.particles.tag()[i].0,
+                        position: self.particles.position[i],
+                    });
+                }
+            }
+        }
+        self.model.prepare(&self.materials)?;
+
+        let critical = self.critical_time_step();
+        let dt = match self.time_step {
+            TimeStep::Fixed(dt) => {
+                check_positive("time step", dt, "s")?;
+                if dt > critical.limit() {
+                    return Err(SetupError::TimeStepTooLarge { dt, critical: critical.limit() });
+                }
+                dt
+            }
+            TimeStep::Auto { safety } => {
+                let dt = critical.with_safety(safety)?;
+                if !dt.is_finite() {
+                    return Err(SetupError::Missing(
+                        "a fixed time step: no law has a stiffness to estimate the critical step from",
+                    ));
+                }
+                dt
+            }
+        };
+        let skin = match self.skin {
+            Some(s) => s,
+            None => 0.2 * self.particles.max_radius(),
+        };
+        let grid = NeighbourGrid::new(skin)?;
+        let pool = match self.threads {
+            Some(0) => {
+                return Err(SetupError::Threads { threads: 0, reason: "at least one thread is needed".into() })
+            }
+            Some(t) => Some(Arc::new(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(t)
+                    .build()
+                    .map_err(|e| SetupError::Threads { threads: t, reason: e.to_string() })?,
+            )),
+            None => None,
+        };
+        let engine = ContactEngine::new(&self.model);
+        let nwalls = self.walls.len();
+        let wall_reference = self.walls.iter().map(|w| w.point()).collect();
+        let mut sim = Simulation {
+            particles: self.particles,
+            materials: self.materials,
+            walls: self.walls,
+            wall_force: vec![DVec3::ZERO; nwalls],
+            wall_reference,
+            gravity: self.gravity,
+            dt,
+            critical_dt: critical.limit(),
+            time: 0.0,
+            step: 0,
+            model: self.model,
+            integrator: self.integrator,
+            monitor: self.monitor,
+            monitor_every: self.monitor_every,
+            damping: self.damping,
+            domain: self.domain,
+            grid,
+            engine,
+            pool,
+            stats: ForceStats::default(),
+            wall_work: 0.0,
+            initial_energy: 0.0,
+            reorder: self.reorder,
+            rebuilds: 0,
+            lost_history: 0,
+        };
+        sim.refresh();
+        sim.initial_energy = sim.energies().mechanical();
+        Ok(sim)
+    }
+
+    fn critical_time_step(&self) -> CriticalTimeStep {
+        let p = &self.particles;
+        let mut min_mass = f64::INFINITY;
+        let mut min_inertia = f64::INFINITY;
+        let mut min_radius = f64::INFINITY;
+        for i in 0..p.len() {
+            if p.motion()[i] == MotionKind::Free {
+                min_mass = min_mass.min(p.mass()[i]);
+                min_inertia = min_inertia.min(p.inertia()[i]);
+                min_radius = min_radius.min(p.radius()[i]);
+            }
+        }
+        if !min_mass.is_finite() {
+            return CriticalTimeStep { translational: f64::INFINITY, rotational: f64::INFINITY };
+        }
+        let max_radius = p.max_radius();
+        let mut kn: f64 = 0.0;
+        let mut kt: f64 = 0.0;
+        let nm = self.materials.len() as u32;
+        for pair in 0..nm * nm {
+            // a grain against a wall: R* = r, m* = m (stiffest for Hertz)
+            let q = StiffnessQuery {
+                effective_radius: max_radius,
+                effective_mass: min_mass,
+                material_pair: pair,
+                max_overlap: self.max_overlap * max_radius,
+            };
+            let (n, t) = self.model.max_stiffness(&q);
+            kn = kn.max(n);
+            kt = kt.max(t);
+        }
+        CriticalTimeStep::estimate(min_mass, min_inertia, kn, kt, max_radius)
+    }
+}

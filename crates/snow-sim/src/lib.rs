@@ -1,0 +1,22 @@
+//! # snow-sim
+//!
+//! The [`Simulation`] that composes grains, walls, a contact model and an
+//! integrator, built and validated by [`SimulationBuilder`]; its step loop,
+//! contact bookkeeping with history carried across neighbour rebuilds,
+//! deterministic parallel force computation, energy bookkeeping
+//! ([`EnergyReport`]) and output ([`output`]: CSV and VTK). Scene helpers
+//! live in [`scene`].
+
+mod builder;
+mod energy;
+mod engine;
+mod error;
+pub mod output;
+pub mod scene;
+mod simulation;
+
+pub use builder::{SimulationBuilder, TimeStep};
+pub use energy::EnergyReport;
+pub use engine::{ForceStats, CHUNK};
+pub use error::{RunError, SetupError};
+pub use simulation::Simulation;

@@ -1,0 +1,305 @@
+//! The simulation and its step loop.
+
+use std::sync::Arc;
+
+use glam::DVec3;
+use snow_contact::ContactModel;
+use snow_core::{Domain, MaterialTable, MergeReport, MotionKind, NeighbourGrid, PairStore, Particles, StepContext, Wall};
+use snow_integrate::{InstabilityError, Integrator, LocalDamping, StabilityMonitor};
+
+use crate::energy::EnergyReport;
+use crate::engine::{ContactEngine, ForceStats};
+use crate::error::RunError;
+
+/// A DEM simulation: grains, walls, the contact model and the integrator,
+/// composed from boxed laws by [`crate::SimulationBuilder`].
+///
+/// # The step
+/// 1. integrator, first half (kick, drift, orientation); walls move;
+/// 2. neighbour grid rebuilt if a grain or wall moved more than half the
+///    skin (grains reordered in cell order, pair history carried over by key);
+/// 3. external loads (gravity) and contact forces;
+/// 4. optional local damping; integrator, second half;
+/// 5. stability monitor, wall work and energy bookkeeping.
+#[derive(Debug)]
+pub struct Simulation {
+    pub(crate) particles: Particles,
+    pub(crate) materials: MaterialTable,
+    pub(crate) walls: Vec<Wall>,
+    pub(crate) wall_force: Vec<DVec3>,
+    pub(crate) wall_reference: Vec<DVec3>,
+    pub(crate) gravity: DVec3,
+    pub(crate) dt: f64,
+    pub(crate) critical_dt: f64,
+    pub(crate) time: f64,
+    pub(crate) step: u64,
+    pub(crate) model: ContactModel,
+    pub(crate) integrator: Box<dyn Integrator>,
+    pub(crate) monitor: StabilityMonitor,
+    pub(crate) monitor_every: u64,
+    pub(crate) damping: Option<LocalDamping>,
+    pub(crate) domain: Option<Domain>,
+    pub(crate) grid: NeighbourGrid,
+    pub(crate) engine: ContactEngine,
+    pub(crate) pool: Option<Arc<rayon::ThreadPool>>,
+    pub(crate) stats: ForceStats,
+    pub(crate) wall_work: f64,
+    pub(crate) initial_energy: f64,
+    pub(crate) reorder: bool,
+    pub(crate) rebuilds: u64,
+    pub(crate) lost_history: usize,
+}
+
+impl Simulation {
+    /// Grains.
+    pub fn particles(&self) -> &Particles {
+        &self.particles
+    }
+
+    /// Grains, mutable (e.g. to set velocities between runs). Changing
+    /// positions by more than half the skin requires [`Simulation::refresh`].
+    pub fn particles_mut(&mut self) -> &mut Particles {
+        &mut self.particles
+    }
+
+    /// Material table.
+    pub fn materials(&self) -> &MaterialTable {
+        &self.materials
+    }
+
+    /// Walls.
+    pub fn walls(&self) -> &[Wall] {
+        &self.walls
+    }
+
+    /// Wall `w`, mutable (e.g. to change its velocity).
+    pub fn wall_mut(&mut self, w: usize) -> Option<&mut Wall> {
+        self.walls.get_mut(w)
+    }
+
+    /// Force the grains exert on wall `w` in the last step, N.
+    pub fn wall_force(&self, w: usize) -> Option<DVec3> {
+        self.wall_force.get(w).copied()
+    }
+
+    /// Time step, s.
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Critical time step estimate (safety factor 1), s.
+    pub fn critical_dt(&self) -> f64 {
+        self.critical_dt
+    }
+
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Steps taken.
+    pub fn step_count(&self) -> u64 {
+        self.step
+    }
+
+    /// Gravity, m/s².
+    pub fn gravity(&self) -> DVec3 {
+        self.gravity
+    }
+
+    /// The contact model.
+    pub fn contact_model(&self) -> &ContactModel {
+        &self.model
+    }
+
+    /// Grain–grain candidate pairs with their history.
+    pub fn pairs(&self) -> &PairStore {
+        self.engine.pairs()
+    }
+
+    /// Grain–wall candidate pairs (first = grain index, second = wall index).
+    pub fn wall_pairs(&self) -> &PairStore {
+        self.engine.walls()
+    }
+
+    /// Statistics of the last force pass.
+    pub fn force_stats(&self) -> &ForceStats {
+        &self.stats
+    }
+
+    /// Neighbour rebuilds so far.
+    pub fn rebuilds(&self) -> u64 {
+        self.rebuilds
+    }
+
+    /// Pairs dropped by rebuilds while still carrying history (0 unless
+    /// grains moved further than the skin allows between rebuilds).
+    pub fn lost_history(&self) -> usize {
+        self.lost_history
+    }
+
+    /// Mean number of touching grain–grain contacts per grain (each contact
+    /// counted for both grains).
+    pub fn contacts_per_grain(&self) -> f64 {
+        if self.particles.is_empty() {
+            0.0
+        } else {
+            2.0 * self.stats.grain_contacts as f64 / self.particles.len() as f64
+        }
+    }
+
+    /// Energies now (see [`EnergyReport`]).
+    pub fn energies(&self) -> EnergyReport {
+        EnergyReport::measure(&self.particles, self.gravity, self.stats.stored_energy, self.wall_work, self.initial_energy)
+    }
+
+    fn run_in_pool<R: Send>(&mut self, f: impl FnOnce(&mut Self) -> R + Send) -> R {
+        match self.pool.clone() {
+            Some(pool) => pool.install(|| f(self)),
+            None => f(self),
+        }
+    }
+
+    /// Rebuilds the neighbour lists now and recomputes forces (after
+    /// changing positions by hand).
+    pub fn refresh(&mut self) {
+        self.run_in_pool(|s| {
+            s.rebuild();
+            s.compute_forces();
+        });
+    }
+
+    pub(crate) fn rebuild(&mut self) {
+        let n = self.particles.len();
+        if self.reorder && n > 1 {
+            self.grid.build(&self.particles.position, self.particles.radius());
+            let order = self.grid.cell_order().to_vec();
+            if let Err(e) = self.particles.permute(&order) {
+                // the grid always yields a permutation of the grains
+                unreachable!("grid cell order is not a permutation: {e}");
+            }
+        }
+        self.grid.build(&self.particles.position, self.particles.radius());
+        let (pairs, walls): (MergeReport, MergeReport) =
+            self.engine.rebuild(&self.particles, &self.grid, &self.walls, &self.materials);
+        self.lost_history += pairs.dropped_with_history + walls.dropped_with_history;
+        for (r, w) in self.wall_reference.iter_mut().zip(&self.walls) {
+            *r = w.point();
+        }
+        self.rebuilds += 1;
+    }
+
+    fn needs_rebuild(&self) -> bool {
+        let half = 0.5 * self.grid.skin();
+        let wall_moved = self
+            .walls
+            .iter()
+            .zip(&self.wall_reference)
+            .any(|(w, r)| (w.point() - *r).length_squared() > half * half);
+        wall_moved || self.grid.needs_rebuild(&self.particles.position)
+    }
+
+    pub(crate) fn compute_forces(&mut self) {
+        let g = self.gravity;
+        let k = self.particles.kinematics_mut();
+        for ((f, t), m) in k.force.iter_mut().zip(k.torque.iter_mut()).zip(k.mass) {
+            *f = g * *m;
+            *t = DVec3::ZERO;
+        }
+        self.wall_force.iter_mut().for_each(|f| *f = DVec3::ZERO);
+        let ctx = StepContext::new(self.dt, self.time);
+        self.stats = self.engine.compute(&self.model, &ctx, &mut self.particles, &self.walls, &mut self.wall_force);
+    }
+
+    /// Advances by one step.
+    pub fn step(&mut self) -> Result<(), RunError> {
+        self.run_in_pool(|s| s.step_inner())
+    }
+
+    /// Advances by `steps` steps, stopping at the first error.
+    pub fn run(&mut self, steps: u64) -> Result<(), RunError> {
+        self.run_in_pool(|s| {
+            for _ in 0..steps {
+                s.step_inner()?;
+            }
+            Ok(())
+        })
+    }
+
+    /// Advances by `steps` steps and calls `observe` every `every` steps
+    /// (and after the last). The state is checked by the stability monitor
+    /// before each call, so no diverged state reaches an observer.
+    pub fn run_observed(
+        &mut self,
+        steps: u64,
+        every: u64,
+        observe: &mut (dyn FnMut(&Simulation) -> Result<(), String> + Send),
+    ) -> Result<(), RunError> {
+        let every = every.max(1);
+        self.run_in_pool(|s| {
+            for k in 1..=steps {
+                s.step_inner()?;
+                if k % every == 0 || k == steps {
+                    s.check_stability()?;
+                    observe(s).map_err(|message| RunError::Observer { step: s.step, message })?;
+                }
+            }
+            Ok(())
+        })
+    }
+
+    fn step_inner(&mut self) -> Result<(), RunError> {
+        let dt = self.dt;
+        self.integrator.predict(&mut self.particles, dt);
+        for w in &mut self.walls {
+            w.advance(dt);
+        }
+        self.time += dt;
+        self.step += 1;
+        if self.needs_rebuild() {
+            self.rebuild();
+        }
+        self.compute_forces();
+        if let Some(d) = &self.damping {
+            d.apply(&mut self.particles);
+        }
+        self.integrator.correct(&mut self.particles, dt);
+        for (w, f) in self.walls.iter().zip(&self.wall_force) {
+            // power delivered to the grains: their force (−f) times wall velocity
+            self.wall_work -= f.dot(w.velocity) * dt;
+        }
+        if self.step % self.monitor_every == 0 {
+            self.check_stability()?;
+        }
+        Ok(())
+    }
+
+    /// Runs the stability monitor and the domain check now.
+    pub fn check_stability(&self) -> Result<(), RunError> {
+        let stable_dt = 0.2 * self.critical_dt;
+        self.monitor.check(&self.particles, self.step, self.dt, stable_dt)?;
+        if self.stats.worst_overlap > 0.5 {
+            let i = self.stats.worst_grain as usize;
+            return Err(RunError::Unstable(InstabilityError {
+                step: self.step,
+                grain: self.particles.tag().get(i).map_or(0, |t| t.0),
+                quantity: "contact overlap / effective radius",
+                value: self.stats.worst_overlap,
+                dt: self.dt,
+                suggested_dt: stable_dt.min(0.5 * self.dt),
+            }));
+        }
+        if let Some(d) = &self.domain {
+            for i in 0..self.particles.len() {
+                if self.particles.motion()[i] != MotionKind::Fixed && !d.contains(self.particles.position[i]) {
+                    return Err(RunError::LeftDomain {
+                        step: self.step,
+                        grain: self.particles.tag()[i].0,
+                        position: self.particles.position[i],
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+}
