@@ -108,7 +108,13 @@ mod tests {
     use super::*;
 
     fn body(x: DVec3, v: DVec3, w: DVec3) -> Body {
-        Body { position: x, velocity: v, angular_velocity: w, radius: 1.0, inv_mass: 1.0 }
+        Body {
+            position: x,
+            velocity: v,
+            angular_velocity: w,
+            radius: 1.0,
+            inv_mass: 1.0,
+        }
     }
 
     #[test]

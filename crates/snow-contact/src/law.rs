@@ -192,7 +192,11 @@ impl PairForce {
     pub fn at_contact(g: &ContactGeometry, normal: f64, tangential: DVec3) -> Self {
         let force = normal * g.normal + tangential;
         let m = g.normal.cross(tangential);
-        PairForce { force, torque_first: -g.lever[0] * m, torque_second: -g.lever[1] * m }
+        PairForce {
+            force,
+            torque_first: -g.lever[0] * m,
+            torque_second: -g.lever[1] * m,
+        }
     }
 }
 
@@ -276,7 +280,8 @@ impl ContactModel {
         let normal = &mut scratch.normal[..n];
         let tangential = &mut scratch.tangential[..n];
         self.normal.force_batch(geometry, normal_history, ctx, normal);
-        self.tangential.force_batch(geometry, normal, tangential_history, ctx, tangential);
+        self.tangential
+            .force_batch(geometry, normal, tangential_history, ctx, tangential);
         let mut energy = 0.0;
         for (k, o) in out[..n].iter_mut().enumerate() {
             *o = PairForce::at_contact(&geometry[k], normal[k].force, tangential[k].force);

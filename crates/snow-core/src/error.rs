@@ -48,7 +48,10 @@ pub fn check_finite(field: &'static str, value: f64) -> Result<f64, ParamError> 
     if value.is_finite() {
         Ok(value)
     } else {
-        Err(ParamError::NotFinite { field, value: value.to_string() })
+        Err(ParamError::NotFinite {
+            field,
+            value: value.to_string(),
+        })
     }
 }
 
@@ -57,7 +60,10 @@ pub fn check_finite_vec(field: &'static str, v: glam::DVec3) -> Result<glam::DVe
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(ParamError::NotFinite { field, value: format!("{v}") })
+        Err(ParamError::NotFinite {
+            field,
+            value: format!("{v}"),
+        })
     }
 }
 
@@ -67,7 +73,12 @@ pub fn check_positive(field: &'static str, value: f64, unit: &'static str) -> Re
     if value > 0.0 {
         Ok(value)
     } else {
-        Err(ParamError::OutOfRange { field, value, unit, valid: "(0, inf)" })
+        Err(ParamError::OutOfRange {
+            field,
+            value,
+            unit,
+            valid: "(0, inf)",
+        })
     }
 }
 
@@ -77,7 +88,12 @@ pub fn check_non_negative(field: &'static str, value: f64, unit: &'static str) -
     if value >= 0.0 {
         Ok(value)
     } else {
-        Err(ParamError::OutOfRange { field, value, unit, valid: "[0, inf)" })
+        Err(ParamError::OutOfRange {
+            field,
+            value,
+            unit,
+            valid: "[0, inf)",
+        })
     }
 }
 
@@ -94,7 +110,12 @@ pub fn check_open(
     if value > lo && value < hi {
         Ok(value)
     } else {
-        Err(ParamError::OutOfRange { field, value, unit, valid })
+        Err(ParamError::OutOfRange {
+            field,
+            value,
+            unit,
+            valid,
+        })
     }
 }
 
@@ -111,6 +132,11 @@ pub fn check_half_open(
     if value > lo && value <= hi {
         Ok(value)
     } else {
-        Err(ParamError::OutOfRange { field, value, unit, valid })
+        Err(ParamError::OutOfRange {
+            field,
+            value,
+            unit,
+            valid,
+        })
     }
 }

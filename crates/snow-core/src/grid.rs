@@ -68,7 +68,15 @@ impl NeighbourGrid {
             return true;
         }
         let limit = 0.25 * self.skin * self.skin;
-        positions.iter().zip(&self.reference).any(|(x, r)| (*x - *r).length_squared() > limit)
+        positions
+            .iter()
+            .zip(&self.reference)
+            .any(|(x, r)| (*x - *r).length_squared() > limit)
+    }
+
+    /// Positions at the last build (by dense index), m.
+    pub fn reference_positions(&self) -> &[DVec3] {
+        &self.reference
     }
 
     /// Largest displacement since the last build, m.

@@ -103,7 +103,9 @@ impl MaterialTable {
     /// Builds a table; each material is validated.
     pub fn new(materials: Vec<Material>) -> Result<Self, ParamError> {
         if materials.is_empty() {
-            return Err(ParamError::Inconsistent("a material table needs at least one material".into()));
+            return Err(ParamError::Inconsistent(
+                "a material table needs at least one material".into(),
+            ));
         }
         for m in &materials {
             m.validate()?;
@@ -180,11 +182,41 @@ mod tests {
     #[test]
     fn bad_materials_are_rejected_with_the_field_named() {
         let cases: [(Material, &str); 5] = [
-            (Material { density: 0.0, ..Material::ICE }, "density"),
-            (Material { youngs_modulus: -1.0, ..Material::ICE }, "youngs_modulus"),
-            (Material { poisson_ratio: 0.5, ..Material::ICE }, "poisson_ratio"),
-            (Material { friction: -0.1, ..Material::ICE }, "friction"),
-            (Material { restitution: 0.0, ..Material::ICE }, "restitution"),
+            (
+                Material {
+                    density: 0.0,
+                    ..Material::ICE
+                },
+                "density",
+            ),
+            (
+                Material {
+                    youngs_modulus: -1.0,
+                    ..Material::ICE
+                },
+                "youngs_modulus",
+            ),
+            (
+                Material {
+                    poisson_ratio: 0.5,
+                    ..Material::ICE
+                },
+                "poisson_ratio",
+            ),
+            (
+                Material {
+                    friction: -0.1,
+                    ..Material::ICE
+                },
+                "friction",
+            ),
+            (
+                Material {
+                    restitution: 0.0,
+                    ..Material::ICE
+                },
+                "restitution",
+            ),
         ];
         for (m, name) in cases {
             match m.validate() {
@@ -192,8 +224,17 @@ mod tests {
                 other => panic!("expected OutOfRange for {name}, got {other:?}"),
             }
         }
-        let nan = Material { restitution: f64::NAN, ..Material::ICE };
-        assert!(matches!(nan.validate(), Err(ParamError::NotFinite { field: "restitution", .. })));
+        let nan = Material {
+            restitution: f64::NAN,
+            ..Material::ICE
+        };
+        assert!(matches!(
+            nan.validate(),
+            Err(ParamError::NotFinite {
+                field: "restitution",
+                ..
+            })
+        ));
     }
 
     #[test]

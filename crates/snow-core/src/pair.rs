@@ -84,7 +84,10 @@ pub struct PairStore {
 impl PairStore {
     /// An empty store whose pairs carry `width` history values each.
     pub fn new(width: usize) -> Self {
-        Self { width, ..Self::default() }
+        Self {
+            width,
+            ..Self::default()
+        }
     }
 
     /// Number of pairs.
@@ -225,7 +228,15 @@ mod tests {
         s.merge(&[(k(0, 1), 0, 1), (k(1, 2), 1, 2)]);
         s.history_mut().copy_from_slice(&[1.0, 2.0, 3.0, 4.0]);
         let r = s.merge(&[(k(2, 3), 5, 6), (k(1, 2), 9, 8)]);
-        assert_eq!(r, MergeReport { kept: 1, added: 1, dropped: 1, dropped_with_history: 1 });
+        assert_eq!(
+            r,
+            MergeReport {
+                kept: 1,
+                added: 1,
+                dropped: 1,
+                dropped_with_history: 1
+            }
+        );
         assert_eq!(s.history_of(0), &[0.0, 0.0]);
         assert_eq!(s.history_of(1), &[3.0, 4.0]);
         assert_eq!((s.first()[1], s.second()[1]), (9, 8));

@@ -378,7 +378,8 @@ mod tests {
         let mut p = Particles::new();
         let t = table();
         for k in 0..5 {
-            p.add(ParticleSpec::new(DVec3::splat(k as f64), 1.0 + k as f64), &t).expect("valid");
+            p.add(ParticleSpec::new(DVec3::splat(k as f64), 1.0 + k as f64), &t)
+                .expect("valid");
         }
         p.permute(&[4, 2, 0, 1, 3]).expect("permutation");
         for k in 0..5 {
@@ -393,7 +394,11 @@ mod tests {
     #[test]
     fn fixed_grains_have_zero_dynamic_inverse_mass() {
         let mut p = Particles::new();
-        p.add(ParticleSpec::new(DVec3::ZERO, 1.0).with_motion(MotionKind::Fixed), &table()).expect("valid");
+        p.add(
+            ParticleSpec::new(DVec3::ZERO, 1.0).with_motion(MotionKind::Fixed),
+            &table(),
+        )
+        .expect("valid");
         assert_eq!(p.inv_mass()[0], 0.0);
         assert!(p.mass()[0] > 0.0);
         p.set_motion(0, MotionKind::Free);

@@ -32,7 +32,12 @@ impl Wall {
                 "wall normal {normal} has zero length; give a non-zero direction"
             )));
         }
-        Ok(Self { point, normal: normal / len, velocity: DVec3::ZERO, material: 0 })
+        Ok(Self {
+            point,
+            normal: normal / len,
+            velocity: DVec3::ZERO,
+            material: 0,
+        })
     }
 
     /// Sets the prescribed velocity (m/s).
@@ -100,7 +105,12 @@ impl Domain {
 
     /// The six walls of the box, normals pointing inwards.
     pub fn walls(&self) -> [Wall; 6] {
-        let mk = |p: DVec3, n: DVec3| Wall { point: p, normal: n, velocity: DVec3::ZERO, material: 0 };
+        let mk = |p: DVec3, n: DVec3| Wall {
+            point: p,
+            normal: n,
+            velocity: DVec3::ZERO,
+            material: 0,
+        };
         [
             mk(self.min, DVec3::X),
             mk(self.max, -DVec3::X),

@@ -2,7 +2,7 @@
 
 use std::fmt::Debug;
 
-use glam::DVec3;
+use glam::{DQuat, DVec3};
 use snow_core::{KinematicsMut, MotionKind, Particles};
 
 use crate::rotation::rotate;
@@ -24,70 +24,103 @@ pub trait Integrator: Send + Sync + Debug {
     fn correct(&self, particles: &mut Particles, dt: f64);
 }
 
-/// Runs `f` for every grain index, in parallel for large stores when the
-/// `parallel` feature is on. Each index is independent, so the result does
-/// not depend on the thread count.
-fn for_each_grain(k: KinematicsMut<'_>, f: impl Fn(usize, &mut GrainMut<'_>) + Sync + Send) {
-    let KinematicsMut { position, velocity, angular_velocity, orientation, force, torque, inv_mass, inv_inertia, motion, .. } = k;
-    let body = |i: usize, x: &mut DVec3, v: &mut DVec3, w: &mut DVec3, q: &mut glam::DQuat| {
-        let mut g = GrainMut {
-            x,
-            v,
-            w,
-            q,
-            f: force[i],
-            t: torque[i],
-            inv_mass: inv_mass[i],
-            inv_inertia: inv_inertia[i],
-            motion: motion[i],
-        };
-        f(i, &mut g);
+/// One grain's state as an integrator sees it.
+struct Grain<'a> {
+    x: &'a mut DVec3,
+    v: &'a mut DVec3,
+    w: &'a mut DVec3,
+    q: &'a mut DQuat,
+}
+
+/// Grains per parallel task.
+const GRAINS_PER_TASK: usize = 2048;
+
+/// Calls `f(grain, force, torque, inv_mass, inv_inertia, motion)` for every
+/// grain; in parallel when the current rayon pool has more than one thread
+/// (and the `parallel` feature is on). Each grain is independent, so the
+/// result does not depend on the thread count.
+#[inline]
+fn each_grain(k: KinematicsMut<'_>, f: impl Fn(Grain<'_>, DVec3, DVec3, f64, f64, MotionKind) + Sync + Send) {
+    let KinematicsMut {
+        position,
+        velocity,
+        angular_velocity,
+        orientation,
+        force,
+        torque,
+        inv_mass,
+        inv_inertia,
+        motion,
+        ..
+    } = k;
+    let run = |x: &mut [DVec3], v: &mut [DVec3], w: &mut [DVec3], q: &mut [DQuat], base: usize| {
+        for (i, (((x, v), w), q)) in x
+            .iter_mut()
+            .zip(v.iter_mut())
+            .zip(w.iter_mut())
+            .zip(q.iter_mut())
+            .enumerate()
+        {
+            let j = base + i;
+            f(
+                Grain { x, v, w, q },
+                force[j],
+                torque[j],
+                inv_mass[j],
+                inv_inertia[j],
+                motion[j],
+            );
+        }
     };
     #[cfg(feature = "parallel")]
     {
         use rayon::prelude::*;
-        if position.len() >= 4096 {
+        if rayon::current_num_threads() > 1 && position.len() > GRAINS_PER_TASK {
+            let c = GRAINS_PER_TASK;
             position
-                .par_iter_mut()
-                .zip(velocity.par_iter_mut())
-                .zip(angular_velocity.par_iter_mut())
-                .zip(orientation.par_iter_mut())
+                .par_chunks_mut(c)
+                .zip(velocity.par_chunks_mut(c))
+                .zip(angular_velocity.par_chunks_mut(c))
+                .zip(orientation.par_chunks_mut(c))
                 .enumerate()
-                .for_each(|(i, (((x, v), w), q))| body(i, x, v, w, q));
+                .for_each(|(n, (((x, v), w), q))| run(x, v, w, q, n * c));
             return;
         }
     }
-    for (i, (((x, v), w), q)) in position
-        .iter_mut()
-        .zip(velocity.iter_mut())
-        .zip(angular_velocity.iter_mut())
-        .zip(orientation.iter_mut())
-        .enumerate()
-    {
-        body(i, x, v, w, q);
-    }
-}
-
-struct GrainMut<'a> {
-    x: &'a mut DVec3,
-    v: &'a mut DVec3,
-    w: &'a mut DVec3,
-    q: &'a mut glam::DQuat,
-    f: DVec3,
-    t: DVec3,
-    inv_mass: f64,
-    inv_inertia: f64,
-    motion: MotionKind,
+    run(position, velocity, angular_velocity, orientation, 0);
 }
 
 /// Velocity Verlet (kick–drift–kick) for translation and rotation.
 ///
 /// predict: v += ½Δt F/m, x += Δt v, ω += ½Δt τ/I, q ← exp(ωΔt/2) q;
 /// correct: v += ½Δt F/m, ω += ½Δt τ/I. Second order, symplectic for
-/// position-dependent forces. Grains that are prescribed move with their
-/// velocities; fixed grains never move.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct VelocityVerlet;
+/// position-dependent forces. Prescribed grains move with their velocities;
+/// fixed grains never move. Orientations are updated unless the scene does
+/// not need them ([`VelocityVerlet::without_orientation`]): spheres in
+/// contact never read them, bonds do.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VelocityVerlet {
+    orientation: bool,
+}
+
+impl Default for VelocityVerlet {
+    fn default() -> Self {
+        Self { orientation: true }
+    }
+}
+
+impl VelocityVerlet {
+    /// Velocity Verlet that tracks orientations.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Velocity Verlet that leaves orientations alone (angular velocity is
+    /// still integrated): for scenes in which no law reads orientation.
+    pub fn without_orientation() -> Self {
+        Self { orientation: false }
+    }
+}
 
 impl Integrator for VelocityVerlet {
     fn name(&self) -> &'static str {
@@ -100,28 +133,29 @@ impl Integrator for VelocityVerlet {
 
     fn predict(&self, particles: &mut Particles, dt: f64) {
         let half = 0.5 * dt;
-        for_each_grain(particles.kinematics_mut(), |_, g| match g.motion {
-            MotionKind::Free => {
-                *g.v += g.f * (half * g.inv_mass);
-                *g.x += *g.v * dt;
-                *g.w += g.t * (half * g.inv_inertia);
+        let orient = self.orientation;
+        each_grain(particles.kinematics_mut(), |g, f, t, im, ii, motion| {
+            match motion {
+                MotionKind::Free => {
+                    *g.v += f * (half * im);
+                    *g.w += t * (half * ii);
+                }
+                MotionKind::Prescribed => {}
+                MotionKind::Fixed => return,
+            }
+            *g.x += *g.v * dt;
+            if orient {
                 *g.q = rotate(*g.q, *g.w, dt);
             }
-            MotionKind::Prescribed => {
-                *g.x += *g.v * dt;
-                *g.q = rotate(*g.q, *g.w, dt);
-            }
-            MotionKind::Fixed => {}
         });
     }
 
     fn correct(&self, particles: &mut Particles, dt: f64) {
         let half = 0.5 * dt;
-        for_each_grain(particles.kinematics_mut(), |_, g| {
-            if g.motion == MotionKind::Free {
-                *g.v += g.f * (half * g.inv_mass);
-                *g.w += g.t * (half * g.inv_inertia);
-            }
+        each_grain(particles.kinematics_mut(), |g, f, t, im, ii, _| {
+            // inverse mass and inertia are zero for grains that are not free
+            *g.v += f * (half * im);
+            *g.w += t * (half * ii);
         });
     }
 }
@@ -129,8 +163,28 @@ impl Integrator for VelocityVerlet {
 /// Symplectic (semi-implicit) Euler: v += Δt F/m, then x += Δt v; likewise
 /// for rotation. First order, one force evaluation per step like Verlet but
 /// one pass over the grains fewer; kept for speed–accuracy comparisons.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct SymplecticEuler;
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SymplecticEuler {
+    orientation: bool,
+}
+
+impl Default for SymplecticEuler {
+    fn default() -> Self {
+        Self { orientation: true }
+    }
+}
+
+impl SymplecticEuler {
+    /// Symplectic Euler that tracks orientations.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Symplectic Euler that leaves orientations alone.
+    pub fn without_orientation() -> Self {
+        Self { orientation: false }
+    }
+}
 
 impl Integrator for SymplecticEuler {
     fn name(&self) -> &'static str {
@@ -142,18 +196,20 @@ impl Integrator for SymplecticEuler {
     }
 
     fn predict(&self, particles: &mut Particles, dt: f64) {
-        for_each_grain(particles.kinematics_mut(), |_, g| match g.motion {
-            MotionKind::Free => {
-                *g.v += g.f * (dt * g.inv_mass);
-                *g.x += *g.v * dt;
-                *g.w += g.t * (dt * g.inv_inertia);
+        let orient = self.orientation;
+        each_grain(particles.kinematics_mut(), |g, f, t, im, ii, motion| {
+            match motion {
+                MotionKind::Free => {
+                    *g.v += f * (dt * im);
+                    *g.w += t * (dt * ii);
+                }
+                MotionKind::Prescribed => {}
+                MotionKind::Fixed => return,
+            }
+            *g.x += *g.v * dt;
+            if orient {
                 *g.q = rotate(*g.q, *g.w, dt);
             }
-            MotionKind::Prescribed => {
-                *g.x += *g.v * dt;
-                *g.q = rotate(*g.q, *g.w, dt);
-            }
-            MotionKind::Fixed => {}
         });
     }
 

@@ -32,8 +32,15 @@ impl CriticalTimeStep {
         let k = max_normal_stiffness.max(max_tangential_stiffness);
         let translational = if k > 0.0 { (min_mass / k).sqrt() } else { f64::INFINITY };
         let kr = max_tangential_stiffness * max_radius * max_radius;
-        let rotational = if kr > 0.0 { (min_inertia / kr).sqrt() } else { f64::INFINITY };
-        Self { translational, rotational }
+        let rotational = if kr > 0.0 {
+            (min_inertia / kr).sqrt()
+        } else {
+            f64::INFINITY
+        };
+        Self {
+            translational,
+            rotational,
+        }
     }
 
     /// The binding limit, s.

@@ -89,7 +89,7 @@ impl SimulationBuilder {
             walls: Vec::new(),
             gravity: DVec3::ZERO,
             time_step: TimeStep::default(),
-            integrator: Box::new(VelocityVerlet),
+            integrator: Box::new(VelocityVerlet::new()),
             skin: None,
             threads: None,
             damping: None,
@@ -206,7 +206,10 @@ impl SimulationBuilder {
             TimeStep::Fixed(dt) => {
                 check_positive("time step", dt, "s")?;
                 if dt > critical.limit() {
-                    return Err(SetupError::TimeStepTooLarge { dt, critical: critical.limit() });
+                    return Err(SetupError::TimeStepTooLarge {
+                        dt,
+                        critical: critical.limit(),
+                    });
                 }
                 dt
             }
@@ -227,13 +230,19 @@ impl SimulationBuilder {
         let grid = NeighbourGrid::new(skin)?;
         let pool = match self.threads {
             Some(0) => {
-                return Err(SetupError::Threads { threads: 0, reason: "at least one thread is needed".into() })
+                return Err(SetupError::Threads {
+                    threads: 0,
+                    reason: "at least one thread is needed".into(),
+                })
             }
             Some(t) => Some(Arc::new(
                 rayon::ThreadPoolBuilder::new()
                     .num_threads(t)
                     .build()
-                    .map_err(|e| SetupError::Threads { threads: t, reason: e.to_string() })?,
+                    .map_err(|e| SetupError::Threads {
+                        threads: t,
+                        reason: e.to_string(),
+                    })?,
             )),
             None => None,
         };
@@ -285,7 +294,10 @@ impl SimulationBuilder {
             }
         }
         if !min_mass.is_finite() {
-            return CriticalTimeStep { translational: f64::INFINITY, rotational: f64::INFINITY };
+            return CriticalTimeStep {
+                translational: f64::INFINITY,
+                rotational: f64::INFINITY,
+            };
         }
         let max_radius = p.max_radius();
         let mut kn: f64 = 0.0;

@@ -29,7 +29,11 @@ pub struct EnergyReport {
 impl EnergyReport {
     /// Measures the energies of `particles`.
     pub fn measure(p: &Particles, gravity: DVec3, stored: f64, wall_work: f64, initial: f64) -> Self {
-        let mut r = EnergyReport { stored, wall_work, ..Self::default() };
+        let mut r = EnergyReport {
+            stored,
+            wall_work,
+            ..Self::default()
+        };
         for i in 0..p.len() {
             if p.motion()[i] != MotionKind::Free {
                 continue;

@@ -4,17 +4,26 @@
 //! Pairs are processed in chunks of [`CHUNK`] candidates. For each chunk the
 //! touching pairs are gathered (geometry plus a compact copy of each law's
 //! history), the contact model is called once per sub-law, and the history
-//! is written back. With one thread the resulting pair forces are added to
-//! the grains at once, in pair order. With more threads every chunk writes
-//! its pair forces into a buffer, and each grain then gathers its pairs in
-//! ascending pair order through an adjacency list. Both paths add the same
-//! numbers in the same order to every grain, so trajectories are
-//! bitwise identical for any thread count, without atomics.
+//! is written back.
+//!
+//! Determinism without atomics: the grains are split into a fixed number of
+//! partitions (contiguous index ranges, chosen from the grain count only,
+//! never from the thread count), and every pair belongs to the partition of
+//! its lower-index member. Partitions run in parallel; each adds its pairs'
+//! forces directly to the grains it owns, in pair order, and queues the
+//! contributions to grains of other partitions. The queues are then applied
+//! in partition order. Every grain therefore receives the same additions in
+//! the same order whatever the number of threads, so trajectories are
+//! bitwise identical for 1, 2 or any number of threads. Grains are kept in
+//! cell order, so partitions are spatial slabs and few pairs cross them.
 
 use glam::DVec3;
 use rayon::prelude::*;
 use snow_contact::{Body, ContactGeometry, ContactModel, ContactScratch, PairForce};
-use snow_core::{KinematicsMut, MaterialTable, MergeReport, MotionKind, NeighbourGrid, PairKey, PairStore, Particles, StepContext, Wall};
+use snow_core::{
+    KinematicsMut, MaterialTable, MergeReport, MotionKind, NeighbourGrid, PairKey, PairStore, Particles, StepContext,
+    Wall,
+};
 
 /// Candidate pairs per chunk.
 pub const CHUNK: usize = 64;
@@ -35,6 +44,14 @@ pub struct ForceStats {
 }
 
 impl ForceStats {
+    fn merge(&mut self, other: &ForceStats) {
+        self.stored_energy += other.stored_energy;
+        if other.worst_overlap > self.worst_overlap {
+            self.worst_overlap = other.worst_overlap;
+            self.worst_grain = other.worst_grain;
+        }
+    }
+
     fn add(&mut self, c: &ChunkStats, grain: u32) {
         self.stored_energy += c.energy;
         if c.worst_ratio > self.worst_overlap {
@@ -86,42 +103,59 @@ fn process_chunk(
     scratch: &mut ChunkScratch,
     mut sink: impl FnMut(usize, &PairForce),
 ) -> ChunkStats {
-    let Layout { width, normal: wn, tangential: wt } = layout;
-    scratch.geometry.clear();
-    scratch.local.clear();
-    scratch.normal_history.clear();
-    scratch.tangential_history.clear();
+    let Layout {
+        width,
+        normal: wn,
+        tangential: wt,
+    } = layout;
+    scratch.geometry.resize(CHUNK, ContactGeometry::default());
+    scratch.local.resize(CHUNK, 0);
+    scratch.normal_history.resize(CHUNK * wn, 0.0);
+    scratch.tangential_history.resize(CHUNK * wt, 0.0);
+    let mut m = 0;
     for k in 0..n {
         let row = &mut history[k * width..(k + 1) * width];
         match geometry_of(k) {
             Some(g) => {
-                scratch.geometry.push(g);
-                scratch.local.push(k as u32);
-                scratch.normal_history.extend_from_slice(&row[..wn]);
-                scratch.tangential_history.extend_from_slice(&row[wn..wn + wt]);
+                scratch.geometry[m] = g;
+                scratch.local[m] = k as u32;
+                for x in 0..wn {
+                    scratch.normal_history[m * wn + x] = row[x];
+                }
+                for x in 0..wt {
+                    scratch.tangential_history[m * wt + x] = row[wn + x];
+                }
+                m += 1;
             }
             None => row.fill(0.0),
         }
     }
-    let m = scratch.geometry.len();
     if m == 0 {
         return ChunkStats::default();
     }
-    scratch.out.resize(m, PairForce::default());
+    scratch.out.resize(CHUNK, PairForce::default());
     let energy = model.evaluate(
-        &scratch.geometry,
-        &mut scratch.normal_history,
-        &mut scratch.tangential_history,
+        &scratch.geometry[..m],
+        &mut scratch.normal_history[..m * wn],
+        &mut scratch.tangential_history[..m * wt],
         ctx,
         &mut scratch.contact,
-        &mut scratch.out,
+        &mut scratch.out[..m],
     );
-    let mut stats = ChunkStats { energy, active: m, ..ChunkStats::default() };
-    for (a, &k) in scratch.local.iter().enumerate() {
-        let k = k as usize;
+    let mut stats = ChunkStats {
+        energy,
+        active: m,
+        ..ChunkStats::default()
+    };
+    for a in 0..m {
+        let k = scratch.local[a] as usize;
         let row = &mut history[k * width..(k + 1) * width];
-        row[..wn].copy_from_slice(&scratch.normal_history[a * wn..(a + 1) * wn]);
-        row[wn..wn + wt].copy_from_slice(&scratch.tangential_history[a * wt..(a + 1) * wt]);
+        for x in 0..wn {
+            row[x] = scratch.normal_history[a * wn + x];
+        }
+        for x in 0..wt {
+            row[wn + x] = scratch.tangential_history[a * wt + x];
+        }
         let g = &scratch.geometry[a];
         let ratio = g.overlap / g.effective_radius;
         if ratio > stats.worst_ratio {
@@ -158,11 +192,39 @@ impl Bodies<'_> {
     #[inline(always)]
     fn pair(&self, i: u32, j: u32, material: u32) -> Option<ContactGeometry> {
         let (i, j) = (i as usize, j as usize);
+        // cheap rejection of the candidates that do not touch
+        let reach = self.radius[i] + self.radius[j];
+        if (self.position[j] - self.position[i]).length_squared() >= reach * reach {
+            return None;
+        }
         if self.inv_mass[i] == 0.0 && self.inv_mass[j] == 0.0 {
             return None;
         }
         ContactGeometry::sphere_sphere(&self.get(i), &self.get(j), material)
     }
+}
+
+/// Grains per partition, at least (fewer grains make one partition).
+const GRAINS_PER_PARTITION: usize = 4096;
+/// Most partitions.
+const MAX_PARTITIONS: usize = 8;
+
+/// A contribution to a grain of another partition.
+#[derive(Debug, Clone, Copy)]
+struct Foreign {
+    grain: u32,
+    force: DVec3,
+    torque: DVec3,
+}
+
+/// One partition: the grains it owns and the pairs it computes.
+#[derive(Debug, Default)]
+struct Partition {
+    grains: std::ops::Range<usize>,
+    pairs: std::ops::Range<usize>,
+    foreign: Vec<Foreign>,
+    scratch: ChunkScratch,
+    stats: ForceStats,
 }
 
 /// The contact lists of a simulation and the buffers of the force pass.
@@ -173,10 +235,7 @@ pub(crate) struct ContactEngine {
     walls: PairStore,
     wall_material: Vec<u32>,
     layout: Layout,
-    adjacency_start: Vec<u32>,
-    adjacency: Vec<u32>,
-    buffer: Vec<PairForce>,
-    active: Vec<u8>,
+    partitions: Vec<Partition>,
     scratch: ChunkScratch,
     candidates: Vec<[u32; 2]>,
 }
@@ -190,11 +249,12 @@ impl ContactEngine {
             pair_material: Vec::new(),
             walls: PairStore::new(width),
             wall_material: Vec::new(),
-            layout: Layout { width, normal: wn, tangential: wt },
-            adjacency_start: Vec::new(),
-            adjacency: Vec::new(),
-            buffer: Vec::new(),
-            active: Vec::new(),
+            layout: Layout {
+                width,
+                normal: wn,
+                tangential: wt,
+            },
+            partitions: Vec::new(),
             scratch: ChunkScratch::default(),
             candidates: Vec::new(),
         }
@@ -221,17 +281,56 @@ impl ContactEngine {
     ) -> (MergeReport, MergeReport) {
         let tags = particles.tag();
         let mat = particles.material();
+        let n = particles.len();
+        let parts = (n / GRAINS_PER_PARTITION).clamp(1, MAX_PARTITIONS);
+        let bound = |p: usize| p * n / parts;
+        let owner = |g: u32| ((g as usize * parts) / n.max(1)).min(parts - 1);
+        // ownership by range: grain g belongs to p with bound(p) <= g < bound(p+1)
+        let owner = |g: u32| {
+            let mut p = owner(g);
+            while p > 0 && (g as usize) < bound(p) {
+                p -= 1;
+            }
+            while p + 1 < parts && (g as usize) >= bound(p + 1) {
+                p += 1;
+            }
+            p
+        };
         self.candidates.clear();
         grid.candidate_pairs(&particles.position, particles.radius(), &mut self.candidates);
-        let keyed: Vec<(PairKey, u32, u32)> = self
+        let mut keyed: Vec<(usize, PairKey, u32, u32)> = self
             .candidates
             .iter()
             .map(|&[i, j]| {
-                let (a, b) = if tags[i as usize] <= tags[j as usize] { (i, j) } else { (j, i) };
-                (PairKey::of_tags(tags[a as usize], tags[b as usize]), a, b)
+                let (a, b) = if tags[i as usize] <= tags[j as usize] {
+                    (i, j)
+                } else {
+                    (j, i)
+                };
+                (
+                    owner(i.min(j)),
+                    PairKey::of_tags(tags[a as usize], tags[b as usize]),
+                    a,
+                    b,
+                )
             })
             .collect();
-        let report = self.pairs.merge(&keyed);
+        keyed.sort_by_key(|c| c.0);
+        let mut counts = vec![0usize; parts + 1];
+        for c in &keyed {
+            counts[c.0 + 1] += 1;
+        }
+        for p in 0..parts {
+            counts[p + 1] += counts[p];
+        }
+        let keyed_pairs: Vec<(PairKey, u32, u32)> = keyed.iter().map(|&(_, k, a, b)| (k, a, b)).collect();
+        let report = self.pairs.merge(&keyed_pairs);
+        debug_assert_eq!(self.pairs.len(), keyed_pairs.len());
+        self.partitions.resize_with(parts, Partition::default);
+        for (p, part) in self.partitions.iter_mut().enumerate() {
+            part.grains = bound(p)..bound(p + 1);
+            part.pairs = counts[p]..counts[p + 1];
+        }
         self.pair_material = self
             .pairs
             .first()
@@ -259,56 +358,73 @@ impl ContactEngine {
             .zip(self.walls.second())
             .map(|(&i, &w)| materials.pair_index(mat[i as usize], walls[w as usize].material))
             .collect();
-
-        // adjacency: for each grain its pairs in ascending order, low bit = side
-        let n = particles.len();
-        self.adjacency_start.clear();
-        self.adjacency_start.resize(n + 1, 0);
-        for (&a, &b) in self.pairs.first().iter().zip(self.pairs.second()) {
-            self.adjacency_start[a as usize + 1] += 1;
-            self.adjacency_start[b as usize + 1] += 1;
-        }
-        for p in 0..n {
-            self.adjacency_start[p + 1] += self.adjacency_start[p];
-        }
-        let mut fill = self.adjacency_start[..n].to_vec();
-        self.adjacency.clear();
-        self.adjacency.resize(2 * self.pairs.len(), 0);
-        for (k, (&a, &b)) in self.pairs.first().iter().zip(self.pairs.second()).enumerate() {
-            self.adjacency[fill[a as usize] as usize] = (k as u32) << 1;
-            fill[a as usize] += 1;
-            self.adjacency[fill[b as usize] as usize] = ((k as u32) << 1) | 1;
-            fill[b as usize] += 1;
-        }
-        self.buffer.resize(self.pairs.len(), PairForce::default());
-        self.active.resize(self.pairs.len(), 0);
         (report, wall_report)
     }
 
-    /// Adds all contact forces and torques to the grains (whose force and
-    /// torque must hold the external loads already) and the wall reactions
-    /// to `wall_force`.
+    /// Sets every grain's force to its weight m g and torque to zero, adds
+    /// all contact forces and torques, and adds the wall reactions to
+    /// `wall_force` (which must be zeroed by the caller).
     pub(crate) fn compute(
         &mut self,
         model: &ContactModel,
         ctx: &StepContext,
         particles: &mut Particles,
+        gravity: DVec3,
         walls: &[Wall],
         wall_force: &mut [DVec3],
     ) -> ForceStats {
-        let KinematicsMut { position, velocity, angular_velocity, force, torque, radius, inv_mass, .. } =
-            particles.kinematics_mut();
-        let bodies = Bodies { position, velocity, angular_velocity, radius, inv_mass };
+        let KinematicsMut {
+            position,
+            velocity,
+            angular_velocity,
+            force,
+            torque,
+            radius,
+            mass,
+            inv_mass,
+            ..
+        } = particles.kinematics_mut();
+        let bodies = Bodies {
+            position,
+            velocity,
+            angular_velocity,
+            radius,
+            inv_mass,
+        };
         let layout = self.layout;
         let chunk_rows = CHUNK * layout.width;
-        let mut stats = ForceStats::default();
         let (_, first, second, history) = self.pairs.split_mut();
         let material = &self.pair_material;
-        let threads = rayon::current_num_threads();
 
-        if threads <= 1 {
-            for (c, h) in history.chunks_mut(chunk_rows).enumerate() {
-                let base = c * CHUNK;
+        // split grains and pair history into the partitions' disjoint pieces
+        let mut tasks = Vec::with_capacity(self.partitions.len());
+        let (mut f_rest, mut t_rest, mut h_rest) = (force, torque, history);
+        for part in self.partitions.iter_mut() {
+            let (f, fr) = std::mem::take(&mut f_rest).split_at_mut(part.grains.len());
+            let (t, tr) = std::mem::take(&mut t_rest).split_at_mut(part.grains.len());
+            let (h, hr) = std::mem::take(&mut h_rest).split_at_mut(part.pairs.len() * layout.width);
+            f_rest = fr;
+            t_rest = tr;
+            h_rest = hr;
+            tasks.push((part, f, t, h));
+        }
+        let run = |(part, f, t, h): (&mut Partition, &mut [DVec3], &mut [DVec3], &mut [f64])| {
+            let g0 = part.grains.start;
+            for ((f, t), m) in f.iter_mut().zip(t.iter_mut()).zip(&mass[part.grains.clone()]) {
+                *f = gravity * *m;
+                *t = DVec3::ZERO;
+            }
+            part.foreign.clear();
+            part.stats = ForceStats::default();
+            let (own, p0) = (part.grains.clone(), part.pairs.start);
+            let Partition {
+                foreign,
+                scratch,
+                stats,
+                ..
+            } = part;
+            for (c, h) in h.chunks_mut(chunk_rows).enumerate() {
+                let base = p0 + c * CHUNK;
                 let n = h.len() / layout.width;
                 let s = process_chunk(
                     model,
@@ -317,67 +433,64 @@ impl ContactEngine {
                     n,
                     h,
                     |k| bodies.pair(first[base + k], second[base + k], material[base + k]),
-                    &mut self.scratch,
+                    scratch,
                     |k, pf| {
-                        let (i, j) = (first[base + k] as usize, second[base + k] as usize);
-                        force[i] -= pf.force;
-                        force[j] += pf.force;
-                        torque[i] += pf.torque_first;
-                        torque[j] += pf.torque_second;
+                        let (i, j) = (first[base + k], second[base + k]);
+                        for (g, df, dt) in [(i, -pf.force, pf.torque_first), (j, pf.force, pf.torque_second)] {
+                            if own.contains(&(g as usize)) {
+                                f[g as usize - g0] += df;
+                                t[g as usize - g0] += dt;
+                            } else {
+                                foreign.push(Foreign {
+                                    grain: g,
+                                    force: df,
+                                    torque: dt,
+                                });
+                            }
+                        }
                     },
                 );
                 stats.grain_contacts += s.active;
-                stats.add(&s, first[base + s.worst_local]);
-            }
-        } else {
-            let chunk_stats: Vec<ChunkStats> = history
-                .par_chunks_mut(chunk_rows)
-                .zip(self.buffer.par_chunks_mut(CHUNK))
-                .zip(self.active.par_chunks_mut(CHUNK))
-                .enumerate()
-                .map_init(ChunkScratch::default, |scratch, (c, ((h, buf), act))| {
-                    let base = c * CHUNK;
-                    act.fill(0);
-                    process_chunk(
-                        model,
-                        ctx,
-                        layout,
-                        buf.len(),
-                        h,
-                        |k| bodies.pair(first[base + k], second[base + k], material[base + k]),
-                        scratch,
-                        |k, pf| {
-                            buf[k] = *pf;
-                            act[k] = 1;
-                        },
-                    )
-                })
-                .collect();
-            for (c, s) in chunk_stats.iter().enumerate() {
-                stats.grain_contacts += s.active;
-                stats.add(s, first[(c * CHUNK + s.worst_local).min(first.len().saturating_sub(1))]);
-            }
-            let (start, adjacency, buffer, active) =
-                (&self.adjacency_start, &self.adjacency, &self.buffer, &self.active);
-            force.par_iter_mut().zip(torque.par_iter_mut()).enumerate().with_min_len(256).for_each(|(p, (f, t))| {
-                for &e in &adjacency[start[p] as usize..start[p + 1] as usize] {
-                    let k = (e >> 1) as usize;
-                    if active[k] == 0 {
-                        continue;
-                    }
-                    let pf = &buffer[k];
-                    if e & 1 == 0 {
-                        *f -= pf.force;
-                        *t += pf.torque_first;
-                    } else {
-                        *f += pf.force;
-                        *t += pf.torque_second;
-                    }
+                if s.active > 0 {
+                    stats.add(&s, first[base + s.worst_local]);
                 }
-            });
+            }
+        };
+        if rayon::current_num_threads() > 1 && tasks.len() > 1 {
+            tasks.into_par_iter().for_each(run);
+        } else {
+            tasks.into_iter().for_each(run);
+        }
+
+        let KinematicsMut { force, torque, .. } = particles.kinematics_mut();
+        let mut stats = ForceStats::default();
+        for part in &self.partitions {
+            for c in &part.foreign {
+                force[c.grain as usize] += c.force;
+                torque[c.grain as usize] += c.torque;
+            }
+            stats.grain_contacts += part.stats.grain_contacts;
+            stats.merge(&part.stats);
         }
 
         // walls: few contacts, always in store order on this thread
+        let KinematicsMut {
+            position,
+            velocity,
+            angular_velocity,
+            force,
+            torque,
+            radius,
+            inv_mass,
+            ..
+        } = particles.kinematics_mut();
+        let bodies = Bodies {
+            position,
+            velocity,
+            angular_velocity,
+            radius,
+            inv_mass,
+        };
         let (_, grains, wall_of, history) = self.walls.split_mut();
         let material = &self.wall_material;
         for (c, h) in history.chunks_mut(chunk_rows).enumerate() {

@@ -21,7 +21,10 @@ impl CsvSeries {
         }
         let mut writer = csv::Writer::from_path(path).map_err(std::io::Error::other)?;
         writer.write_record(header).map_err(std::io::Error::other)?;
-        Ok(Self { writer, columns: header.len() })
+        Ok(Self {
+            writer,
+            columns: header.len(),
+        })
     }
 
     /// Writes one row; it must have as many values as the header.
@@ -33,7 +36,9 @@ impl CsvSeries {
                 self.columns
             )));
         }
-        self.writer.write_record(values.iter().map(|v| format!("{v:e}"))).map_err(std::io::Error::other)
+        self.writer
+            .write_record(values.iter().map(|v| format!("{v:e}")))
+            .map_err(std::io::Error::other)
     }
 
     /// Flushes to disk.
@@ -102,7 +107,11 @@ pub fn write_vtk(sim: &Simulation, path: &Path) -> std::io::Result<()> {
     for t in p.tag() {
         writeln!(w, "{}", t.0)?;
     }
-    for (name, data) in [("velocity", &p.velocity), ("angular_velocity", &p.angular_velocity), ("force", &p.force)] {
+    for (name, data) in [
+        ("velocity", &p.velocity),
+        ("angular_velocity", &p.angular_velocity),
+        ("force", &p.force),
+    ] {
         writeln!(w, "VECTORS {name} double")?;
         for v in data {
             writeln!(w, "{:e} {:e} {:e}", v.x, v.y, v.z)?;

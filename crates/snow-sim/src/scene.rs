@@ -33,7 +33,15 @@ impl SplitMix64 {
 /// Centres of up to `count` grains of radius `radius` (m) on a simple cubic
 /// lattice of spacing `spacing` (m, ≥ 2 r) filling the box from `min`
 /// upwards in z, each jittered by up to `jitter` (m) per axis, layer by layer.
-pub fn jittered_lattice(min: DVec3, max: DVec3, radius: f64, spacing: f64, jitter: f64, count: usize, seed: u64) -> Vec<DVec3> {
+pub fn jittered_lattice(
+    min: DVec3,
+    max: DVec3,
+    radius: f64,
+    spacing: f64,
+    jitter: f64,
+    count: usize,
+    seed: u64,
+) -> Vec<DVec3> {
     let mut rng = SplitMix64::new(seed);
     let n_axis = |lo: f64, hi: f64| (((hi - lo - 2.0 * radius) / spacing).floor() as usize) + 1;
     let (nx, ny) = (n_axis(min.x, max.x), n_axis(min.y, max.y));
@@ -50,7 +58,13 @@ pub fn jittered_lattice(min: DVec3, max: DVec3, radius: f64, spacing: f64, jitte
                     break;
                 }
                 let j = DVec3::new(rng.next_f64() - 0.5, rng.next_f64() - 0.5, rng.next_f64() - 0.5) * (2.0 * jitter);
-                out.push(DVec3::new(min.x + radius + a as f64 * spacing, min.y + radius + b as f64 * spacing, z) + j);
+                out.push(
+                    DVec3::new(
+                        min.x + radius + a as f64 * spacing,
+                        min.y + radius + b as f64 * spacing,
+                        z,
+                    ) + j,
+                );
             }
         }
         layer += 1;
@@ -94,9 +108,17 @@ pub fn read_lammps_spheres(path: &Path) -> Result<Vec<PackedGrain>, String> {
             .collect::<Result<_, _>>()
             .map_err(|e| format!("{}:{}: {e} in {line:?}", path.display(), no + 1))?;
         if v.len() < 7 {
-            return Err(format!("{}:{}: expected `id type diameter density x y z`, got {line:?}", path.display(), no + 1));
+            return Err(format!(
+                "{}:{}: expected `id type diameter density x y z`, got {line:?}",
+                path.display(),
+                no + 1
+            ));
         }
-        out.push(PackedGrain { position: DVec3::new(v[4], v[5], v[6]), radius: 0.5 * v[2], density: v[3] });
+        out.push(PackedGrain {
+            position: DVec3::new(v[4], v[5], v[6]),
+            radius: 0.5 * v[2],
+            density: v[3],
+        });
     }
     if out.is_empty() {
         return Err(format!("{}: no `Atoms` section with grains found", path.display()));

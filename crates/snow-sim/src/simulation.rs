@@ -4,7 +4,9 @@ use std::sync::Arc;
 
 use glam::DVec3;
 use snow_contact::ContactModel;
-use snow_core::{Domain, MaterialTable, MergeReport, MotionKind, NeighbourGrid, PairStore, Particles, StepContext, Wall};
+use snow_core::{
+    Domain, MaterialTable, MergeReport, MotionKind, NeighbourGrid, PairStore, Particles, StepContext, Wall,
+};
 use snow_integrate::{InstabilityError, Integrator, LocalDamping, StabilityMonitor};
 
 use crate::energy::EnergyReport;
@@ -150,7 +152,13 @@ impl Simulation {
 
     /// Energies now (see [`EnergyReport`]).
     pub fn energies(&self) -> EnergyReport {
-        EnergyReport::measure(&self.particles, self.gravity, self.stats.stored_energy, self.wall_work, self.initial_energy)
+        EnergyReport::measure(
+            &self.particles,
+            self.gravity,
+            self.stats.stored_energy,
+            self.wall_work,
+            self.initial_energy,
+        )
     }
 
     fn run_in_pool<R: Send>(&mut self, f: impl FnOnce(&mut Self) -> R + Send) -> R {
@@ -181,7 +189,8 @@ impl Simulation {
         }
         self.grid.build(&self.particles.position, self.particles.radius());
         let (pairs, walls): (MergeReport, MergeReport) =
-            self.engine.rebuild(&self.particles, &self.grid, &self.walls, &self.materials);
+            self.engine
+                .rebuild(&self.particles, &self.grid, &self.walls, &self.materials);
         self.lost_history += pairs.dropped_with_history + walls.dropped_with_history;
         for (r, w) in self.wall_reference.iter_mut().zip(&self.walls) {
             *r = w.point();
@@ -196,19 +205,37 @@ impl Simulation {
             .iter()
             .zip(&self.wall_reference)
             .any(|(w, r)| (w.point() - *r).length_squared() > half * half);
-        wall_moved || self.grid.needs_rebuild(&self.particles.position)
+        if wall_moved || self.grid.builds() == 0 {
+            return true;
+        }
+        let x = &self.particles.position;
+        let reference = self.grid.reference_positions();
+        if x.len() != reference.len() {
+            return true;
+        }
+        let limit = half * half;
+        if rayon::current_num_threads() > 1 {
+            use rayon::prelude::*;
+            x.par_iter()
+                .zip(reference)
+                .with_min_len(4096)
+                .any(|(x, r)| (*x - *r).length_squared() > limit)
+        } else {
+            self.grid.needs_rebuild(x)
+        }
     }
 
     pub(crate) fn compute_forces(&mut self) {
-        let g = self.gravity;
-        let k = self.particles.kinematics_mut();
-        for ((f, t), m) in k.force.iter_mut().zip(k.torque.iter_mut()).zip(k.mass) {
-            *f = g * *m;
-            *t = DVec3::ZERO;
-        }
         self.wall_force.iter_mut().for_each(|f| *f = DVec3::ZERO);
         let ctx = StepContext::new(self.dt, self.time);
-        self.stats = self.engine.compute(&self.model, &ctx, &mut self.particles, &self.walls, &mut self.wall_force);
+        self.stats = self.engine.compute(
+            &self.model,
+            &ctx,
+            &mut self.particles,
+            self.gravity,
+            &self.walls,
+            &mut self.wall_force,
+        );
     }
 
     /// Advances by one step.

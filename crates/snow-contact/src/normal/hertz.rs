@@ -43,7 +43,10 @@ impl Hertz {
     /// Hertz with a fixed restitution `e` in (0, 1] (1 = elastic).
     pub fn with_restitution(e: f64) -> Result<Self, ParamError> {
         check_half_open("restitution", e, 0.0, 1.0, "1", "(0, 1]")?;
-        Ok(Self { restitution: Some(e), pairs: Vec::new() })
+        Ok(Self {
+            restitution: Some(e),
+            pairs: Vec::new(),
+        })
     }
 
     #[inline(always)]
@@ -54,7 +57,11 @@ impl Hertz {
         let elastic = 2.0 / 3.0 * sn * g.overlap;
         let c = 2.0 * (5.0f64 / 6.0).sqrt() * zeta * (sn * g.effective_mass).sqrt();
         let force = (elastic + c * g.approach_velocity).max(0.0);
-        NormalForce { force, stiffness: sn, energy: 0.4 * elastic * g.overlap }
+        NormalForce {
+            force,
+            stiffness: sn,
+            energy: 0.4 * elastic * g.overlap,
+        }
     }
 }
 

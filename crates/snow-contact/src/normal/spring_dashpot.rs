@@ -59,7 +59,11 @@ impl LinearSpringDashpot {
                 check_non_negative("damping rate gamma_n", g, "1/s")?;
             }
         }
-        Ok(Self { k, damping, attraction: false })
+        Ok(Self {
+            k,
+            damping,
+            attraction: false,
+        })
     }
 
     /// Lets the force become attractive while a damped pair separates (LAMMPS behaviour).
@@ -84,7 +88,11 @@ impl LinearSpringDashpot {
         if !self.attraction {
             force = force.max(0.0);
         }
-        NormalForce { force, stiffness: self.k, energy: 0.5 * elastic * g.overlap }
+        NormalForce {
+            force,
+            stiffness: self.k,
+            energy: 0.5 * elastic * g.overlap,
+        }
     }
 }
 

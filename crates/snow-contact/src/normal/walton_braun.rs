@@ -102,7 +102,11 @@ impl WaltonBraun {
         } else {
             (0.0, 0.0)
         };
-        NormalForce { force, stiffness, energy: 0.5 * force * force / self.k2 }
+        NormalForce {
+            force,
+            stiffness,
+            energy: 0.5 * force * force / self.k2,
+        }
     }
 }
 

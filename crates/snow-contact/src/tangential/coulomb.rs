@@ -44,7 +44,12 @@ impl CoulombSpring {
     /// Tangential stiffness `k_t` (N/m); μ taken from the material pair.
     pub fn new(k_t: f64) -> Result<Self, ParamError> {
         check_positive("tangential stiffness k_t", k_t, "N/m")?;
-        Ok(Self { k: k_t, mu: None, gamma: 0.0, pair_mu: Vec::new() })
+        Ok(Self {
+            k: k_t,
+            mu: None,
+            gamma: 0.0,
+            pair_mu: Vec::new(),
+        })
     }
 
     /// Fixes the friction coefficient μ ≥ 0 for every pair.
@@ -77,7 +82,9 @@ impl TangentialLaw for CoulombSpring {
 
     fn prepare(&mut self, materials: &MaterialTable) -> Result<(), ParamError> {
         let n = materials.len() as u32;
-        self.pair_mu = (0..n * n).map(|p| self.mu.unwrap_or(materials.pair_by_index(p).friction)).collect();
+        self.pair_mu = (0..n * n)
+            .map(|p| self.mu.unwrap_or(materials.pair_by_index(p).friction))
+            .collect();
         Ok(())
     }
 

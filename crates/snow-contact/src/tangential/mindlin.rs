@@ -41,7 +41,10 @@ impl Mindlin {
     /// Mindlin with fixed restitution `e` in (0, 1] for its damping (1 = none).
     pub fn with_restitution(e: f64) -> Result<Self, ParamError> {
         check_half_open("restitution", e, 0.0, 1.0, "1", "(0, 1]")?;
-        Ok(Self { restitution: Some(e), pairs: Vec::new() })
+        Ok(Self {
+            restitution: Some(e),
+            pairs: Vec::new(),
+        })
     }
 
     #[inline(always)]
@@ -67,7 +70,11 @@ impl TangentialLaw for Mindlin {
         self.pairs = (0..n * n)
             .map(|p| {
                 let m = materials.pair_by_index(p);
-                (m.effective_shear_modulus, m.friction, damping_ratio(self.restitution.unwrap_or(m.restitution)))
+                (
+                    m.effective_shear_modulus,
+                    m.friction,
+                    damping_ratio(self.restitution.unwrap_or(m.restitution)),
+                )
             })
             .collect();
         Ok(())

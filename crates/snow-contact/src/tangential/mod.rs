@@ -60,5 +60,9 @@ pub(crate) fn spring_with_coulomb_limit(
         xi = if k > 0.0 { -(force + damping) / k } else { DVec3::ZERO };
     }
     spring.copy_from_slice(&xi.to_array());
-    TangentialForce { force, energy: 0.5 * k * xi.length_squared(), sliding }
+    TangentialForce {
+        force,
+        energy: 0.5 * k * xi.length_squared(),
+        sliding,
+    }
 }

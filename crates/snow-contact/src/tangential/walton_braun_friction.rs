@@ -59,7 +59,12 @@ impl WaltonBraunFriction {
     /// Initial stiffness `k_t0` (N/m), γ = 1/3, μ from the material pair.
     pub fn new(k_t0: f64) -> Result<Self, ParamError> {
         check_positive("initial tangential stiffness k_t0", k_t0, "N/m")?;
-        Ok(Self { k0: k_t0, gamma: 1.0 / 3.0, mu: None, pair_mu: Vec::new() })
+        Ok(Self {
+            k0: k_t0,
+            gamma: 1.0 / 3.0,
+            mu: None,
+            pair_mu: Vec::new(),
+        })
     }
 
     /// Fixes μ ≥ 0 for every pair.
@@ -113,7 +118,11 @@ impl WaltonBraunFriction {
         h[..3].copy_from_slice(&t.to_array());
         h[3..6].copy_from_slice(&turn.to_array());
         h[6] = n.force;
-        TangentialForce { force: -t, energy: 0.5 * t2.min(limit * limit) / self.k0, sliding }
+        TangentialForce {
+            force: -t,
+            energy: 0.5 * t2.min(limit * limit) / self.k0,
+            sliding,
+        }
     }
 }
 
@@ -128,7 +137,9 @@ impl TangentialLaw for WaltonBraunFriction {
 
     fn prepare(&mut self, materials: &MaterialTable) -> Result<(), ParamError> {
         let n = materials.len() as u32;
-        self.pair_mu = (0..n * n).map(|p| self.mu.unwrap_or(materials.pair_by_index(p).friction)).collect();
+        self.pair_mu = (0..n * n)
+            .map(|p| self.mu.unwrap_or(materials.pair_by_index(p).friction))
+            .collect();
         Ok(())
     }
 
