@@ -302,8 +302,18 @@ impl SimulationBuilder {
         let max_radius = p.max_radius();
         let mut kn: f64 = 0.0;
         let mut kt: f64 = 0.0;
-        let nm = self.materials.len() as u32;
-        for pair in 0..nm * nm {
+        // only the material pairs that can meet: grain–grain and grain–wall
+        let mut grain_materials: Vec<u32> =
+            (0..p.len()).filter(|&i| p.motion()[i] == MotionKind::Free).map(|i| p.material()[i]).collect();
+        grain_materials.sort_unstable();
+        grain_materials.dedup();
+        let mut pairs: Vec<u32> = Vec::new();
+        for &a in &grain_materials {
+            for &b in grain_materials.iter().chain(self.walls.iter().map(|w| &w.material)) {
+                pairs.push(self.materials.pair_index(a, b));
+            }
+        }
+        for pair in pairs {
             // a grain against a wall: R* = r, m* = m (stiffest for Hertz)
             let q = StiffnessQuery {
                 effective_radius: max_radius,
