@@ -26,7 +26,7 @@ pub use wall::{Domain, Wall};
 pub struct StepContext {
     /// Time step, s.
     pub dt: f64,
-    /// Simulated time at the start of the step, s.
+    /// Simulated time at which the forces are evaluated (after the drift), s.
     pub time: f64,
 }
 

@@ -79,7 +79,8 @@ pub struct MaterialPair {
 }
 
 impl MaterialPair {
-    /// Mixes two materials. A material with `youngs_modulus = inf` acts as rigid.
+    /// Mixes two materials. A material with a very large Young's modulus
+    /// (e.g. 1e30 Pa) acts as rigid.
     pub fn mix(a: &Material, b: &Material) -> Self {
         let compliance = |m: &Material| (1.0 - m.poisson_ratio * m.poisson_ratio) / m.youngs_modulus;
         let shear = |m: &Material| 2.0 * (2.0 - m.poisson_ratio) * (1.0 + m.poisson_ratio) / m.youngs_modulus;

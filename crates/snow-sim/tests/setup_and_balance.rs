@@ -1,0 +1,118 @@
+//! Engine-level invariants (Newton's third law and angular momentum balance
+//! over random clusters) and typed errors for bad scenes.
+
+mod common;
+use common::*;
+use proptest::prelude::*;
+use snow_contact::normal::WaltonBraun;
+use snow_contact::tangential::WaltonBraunFriction;
+use snow_contact::ContactModel;
+use snow_core::{Domain, Material, MaterialTable, ParamError, ParticleSpec, Particles, Wall};
+use snow_sim::{SetupError, SimulationBuilder, TimeStep};
+
+fn model() -> ContactModel {
+    ContactModel::new(
+        Box::new(WaltonBraun::from_restitution(1.0e5, 0.5).expect("valid")),
+        Box::new(WaltonBraunFriction::new(3.0e4).expect("valid")),
+    )
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    /// Without walls and gravity the contact forces of a random cluster sum
+    /// to zero and their moments about the origin too, at every step.
+    #[test]
+    fn contact_forces_obey_newtons_third_law_and_balance_moments(
+        grains in prop::collection::vec((prop::array::uniform3(0.0f64..4.0e-3), 0.3e-3f64..0.6e-3, prop::array::uniform3(-0.5f64..0.5)), 2..25),
+    ) {
+        // no pair may start overlapping by more than 30 % of its effective radius
+        for (a, ga) in grains.iter().enumerate() {
+            for gb in &grains[a + 1..] {
+                let d = (DVec3::from(ga.0) - DVec3::from(gb.0)).length();
+                let r_eff = ga.1 * gb.1 / (ga.1 + gb.1);
+                prop_assume!(ga.1 + gb.1 - d < 0.3 * r_eff);
+            }
+        }
+        let materials = MaterialTable::single(Material::ICE).expect("valid");
+        let mut p = Particles::new();
+        for (x, r, v) in &grains {
+            p.add(ParticleSpec::new(DVec3::from(*x), *r).with_velocity(DVec3::from(*v)), &materials).expect("valid");
+        }
+        let mut sim = SimulationBuilder::new(p, materials, model()).build().expect("valid");
+        for _ in 0..20 {
+            sim.step().expect("stable");
+            let p = sim.particles();
+            let total: DVec3 = p.force.iter().sum();
+            let moment: DVec3 = (0..p.len()).map(|i| p.position[i].cross(p.force[i]) + p.torque[i]).sum();
+            let scale: f64 = p.force.iter().map(|f| f.length()).sum::<f64>() + 1e-30;
+            prop_assert!(total.length() <= 1e-12 * scale, "net force {total} of {scale}");
+            prop_assert!(moment.length() <= 1e-12 * scale * 1e-2, "net moment {moment}");
+        }
+    }
+}
+
+fn one_grain() -> (Particles, MaterialTable) {
+    let materials = MaterialTable::single(Material::ICE).expect("valid");
+    let mut p = Particles::new();
+    p.add(ParticleSpec::new(DVec3::new(0.0, 0.0, 1e-3), 0.5e-3), &materials).expect("valid");
+    (p, materials)
+}
+
+#[test]
+fn bad_scenes_give_typed_errors() {
+    let (p, m) = one_grain();
+    match SimulationBuilder::new(p, m, model()).time_step(TimeStep::Fixed(1e-3)).build() {
+        Err(e @ SetupError::TimeStepTooLarge { .. }) => println!("{e}"),
+        other => panic!("expected TimeStepTooLarge, got {other:?}"),
+    }
+    let (p, m) = one_grain();
+    assert!(matches!(
+        SimulationBuilder::new(p, m, model()).time_step(TimeStep::Fixed(-1.0)).build(),
+        Err(SetupError::Param(ParamError::OutOfRange { field: "time step", .. }))
+    ));
+    let (p, m) = one_grain();
+    assert!(matches!(
+        SimulationBuilder::new(p, m, model()).time_step(TimeStep::Auto { safety: 1.5 }).build(),
+        Err(SetupError::Param(ParamError::OutOfRange { field: "time step safety factor", .. }))
+    ));
+    let (p, m) = one_grain();
+    assert!(matches!(SimulationBuilder::new(p, m, model()).threads(0).build(), Err(SetupError::Threads { .. })));
+    let (p, m) = one_grain();
+    assert!(matches!(
+        SimulationBuilder::new(p, m, model()).skin(0.0).build(),
+        Err(SetupError::Param(ParamError::OutOfRange { field: "skin", .. }))
+    ));
+    let (p, m) = one_grain();
+    assert!(matches!(
+        SimulationBuilder::new(p, m, model()).gravity(DVec3::new(f64::NAN, 0.0, 0.0)).build(),
+        Err(SetupError::Param(ParamError::NotFinite { field: "gravity", .. }))
+    ));
+    let (p, m) = one_grain();
+    let wall = Wall::new(DVec3::ZERO, DVec3::Z).expect("valid").with_material(4);
+    assert!(matches!(
+        SimulationBuilder::new(p, m, model()).wall(wall).build(),
+        Err(SetupError::Param(ParamError::BadIndex { field: "material", value: 4, .. }))
+    ));
+    let (p, m) = one_grain();
+    let domain = Domain::new(DVec3::splat(1.0), DVec3::splat(2.0)).expect("valid");
+    assert!(matches!(SimulationBuilder::new(p, m, model()).domain(domain).build(), Err(SetupError::OutsideDomain { .. })));
+    let m = MaterialTable::single(Material::ICE).expect("valid");
+    assert!(matches!(SimulationBuilder::new(Particles::new(), m, model()).build(), Err(SetupError::Missing(_))));
+    // law constructors
+    assert!(WaltonBraun::new(1.0, 0.5).is_err());
+    assert!(WaltonBraunFriction::new(1.0).expect("valid").with_exponent(1.0).is_err());
+    assert!(snow_contact::normal::LinearSpringDashpot::new(1.0, snow_contact::normal::Damping::Rate(-1.0)).is_err());
+    assert!(snow_integrate::LocalDamping::new(1.0).is_err());
+    assert!(snow_integrate::StabilityMonitor::new(0.0).is_err());
+}
+
+#[test]
+fn a_grain_leaving_the_domain_stops_the_run() {
+    let materials = MaterialTable::single(Material::ICE).expect("valid");
+    let mut p = Particles::new();
+    p.add(ParticleSpec::new(DVec3::ZERO, 0.5e-3).with_velocity(DVec3::new(1.0, 0.0, 0.0)), &materials).expect("valid");
+    let domain = Domain::new(DVec3::splat(-1e-3), DVec3::splat(1e-3)).expect("valid");
+    let mut sim = SimulationBuilder::new(p, materials, model()).domain(domain).build().expect("valid");
+    let err = sim.run(100_000).expect_err("the grain flies out");
+    assert!(matches!(err, snow_sim::RunError::LeftDomain { grain: 0, .. }), "{err}");
+}
