@@ -1,1 +1,193 @@
-fn main() {}
+//! The `snow-dem` command line.
+//!
+//! `snow-dem settle` drops a column of ice grains into a box under gravity
+//! (Walton–Braun contact with Coulomb friction) and writes the energy time
+//! series (CSV) and VTK snapshots of the grains.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::{Parser, Subcommand};
+use snow_dem::prelude::*;
+use snow_dem::sim::output::{energy_row, write_vtk, CsvSeries, ENERGY_COLUMNS};
+use snow_dem::sim::scene::jittered_lattice;
+
+#[derive(Parser, Debug)]
+#[command(name = "snow-dem", version, about = "Snow as bonded ice grains, simulated with DEM")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Settle a column of ice grains in a box under gravity.
+    Settle {
+        /// Number of grains.
+        #[arg(long, default_value_t = 2000)]
+        grains: usize,
+        /// Grain radius, m.
+        #[arg(long, default_value_t = 0.5e-3)]
+        radius: f64,
+        /// Simulated time, s.
+        #[arg(long, default_value_t = 0.08)]
+        duration: f64,
+        /// Loading stiffness K1 of the Walton–Braun contact, N/m.
+        #[arg(long, default_value_t = 1.0e5)]
+        stiffness: f64,
+        /// Restitution of the Walton–Braun contact.
+        #[arg(long, default_value_t = 0.5)]
+        restitution: f64,
+        /// Friction coefficient.
+        #[arg(long, default_value_t = 0.3)]
+        friction: f64,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Number of VTK snapshots.
+        #[arg(long, default_value_t = 5)]
+        snapshots: u64,
+        /// Output folder.
+        #[arg(long, default_value = "results/settle")]
+        out: PathBuf,
+    },
+}
+
+fn main() {
+    let cli = Cli::parse();
+    if let Err(e) = run(cli) {
+        eprintln!("error: {e}");
+        std::process::exit(1);
+    }
+}
+
+fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
+    match cli.command {
+        Command::Settle {
+            grains,
+            radius,
+            duration,
+            stiffness,
+            restitution,
+            friction,
+            threads,
+            snapshots,
+            out,
+        } => settle(
+            grains,
+            radius,
+            duration,
+            stiffness,
+            restitution,
+            friction,
+            threads,
+            snapshots,
+            out,
+        ),
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn settle(
+    count: usize,
+    radius: f64,
+    duration: f64,
+    stiffness: f64,
+    restitution: f64,
+    friction: f64,
+    threads: Option<usize>,
+    snapshots: u64,
+    out: PathBuf,
+) -> Result<(), Box<dyn std::error::Error>> {
+    if count == 0 {
+        return Err("--grains must be at least 1".into());
+    }
+    if !(duration.is_finite() && duration > 0.0) {
+        return Err(format!("--duration = {duration} s must be a positive number of seconds").into());
+    }
+    let materials = MaterialTable::single(Material {
+        friction,
+        restitution,
+        ..Material::ICE
+    })?;
+    // a square box about 16 grains wide; the column height follows from the count
+    let side = 32.0 * radius;
+    let mut grains = Particles::new();
+    for x in jittered_lattice(
+        DVec3::ZERO,
+        DVec3::new(side, side, f64::MAX),
+        radius,
+        2.2 * radius,
+        0.05 * radius,
+        count,
+        1,
+    ) {
+        grains.add(ParticleSpec::new(x, radius), &materials)?;
+    }
+    let model = ContactModel::new(
+        Box::new(WaltonBraun::from_restitution(stiffness, restitution)?),
+        Box::new(CoulombSpring::new(2.0 / 7.0 * stiffness)?),
+    );
+    let top = grains.position.iter().map(|x| x.z).fold(0.0, f64::max) + 2.0 * radius;
+    let domain = Domain::new(DVec3::splat(-radius), DVec3::new(side + radius, side + radius, top))?;
+    let mut builder = SimulationBuilder::new(grains, materials, model)
+        .walls(domain.walls().into_iter().take(5))
+        .gravity(DVec3::new(0.0, 0.0, -9.81))
+        .integrator(Box::new(VelocityVerlet::new()))
+        .domain(domain);
+    if let Some(t) = threads {
+        builder = builder.threads(t);
+    }
+    let mut sim = builder.build()?;
+    let steps = (duration / sim.dt()).ceil() as u64;
+    println!(
+        "settling {count} grains (r = {radius:e} m) for {duration} s: {steps} steps of {:.3e} s (critical {:.3e} s)",
+        sim.dt(),
+        sim.critical_dt()
+    );
+    std::fs::create_dir_all(out.join("vtk"))?;
+    let mut series = CsvSeries::create(&out.join("energy.csv"), &ENERGY_COLUMNS)?;
+    series.row(&energy_row(&sim))?;
+    write_vtk(&sim, &out.join("vtk/grains_0000.vtk"))?;
+    let samples = 200u64;
+    let every = (steps / samples).max(1);
+    let frame_every = (steps / snapshots.max(1)).max(1);
+    let t0 = Instant::now();
+    let mut frame = 0;
+    let mut done = 0;
+    while done < steps {
+        let chunk = every.min(steps - done);
+        let mut write_err = None;
+        sim.run_observed(chunk, chunk, &mut |s| {
+            series.row(&energy_row(s)).map_err(|e| {
+                write_err = Some(e.to_string());
+                "cannot write energy.csv".to_string()
+            })
+        })?;
+        done += chunk;
+        if done / frame_every > frame {
+            frame = done / frame_every;
+            write_vtk(&sim, &out.join(format!("vtk/grains_{frame:04}.vtk")))?;
+            let e = sim.energies();
+            let elapsed = t0.elapsed().as_secs_f64();
+            println!(
+                "{:5.1} %  t = {:.4} s  kinetic {:.3e} J  contacts/grain {:.2}  elapsed {:.0} s, ETA {:.0} s",
+                100.0 * done as f64 / steps as f64,
+                sim.time(),
+                e.kinetic,
+                sim.contacts_per_grain(),
+                elapsed,
+                elapsed * (steps - done) as f64 / done as f64
+            );
+        }
+    }
+    series.flush()?;
+    let secs = t0.elapsed().as_secs_f64();
+    println!(
+        "done: {:.3e} particle-steps/s; wrote {} and {}",
+        count as f64 * steps as f64 / secs,
+        out.join("energy.csv").display(),
+        out.join("vtk/").display()
+    );
+    Ok(())
+}

@@ -12,14 +12,20 @@ fn run(threads: usize) -> (Vec<[u64; 3]>, Vec<[u64; 3]>, u64) {
     // more grains than one partition holds, so the parallel path is used
     for x in jittered_lattice(DVec3::ZERO, DVec3::new(0.03, 0.03, 1.0), r, 2.05 * r, 0.02 * r, 9000, 5) {
         let v = DVec3::new(rng.next_f64() - 0.5, rng.next_f64() - 0.5, rng.next_f64() - 0.5);
-        grains.add(ParticleSpec::new(x, r).with_velocity(v), &materials).expect("valid");
+        grains
+            .add(ParticleSpec::new(x, r).with_velocity(v), &materials)
+            .expect("valid");
     }
     let model = ContactModel::new(
         Box::new(WaltonBraun::from_restitution(1.0e5, 0.5).expect("valid")),
         Box::new(CoulombSpring::new(2.0 / 7.0 * 1.0e5).expect("valid")),
     );
     let mut sim = SimulationBuilder::new(grains, materials, model)
-        .walls(Domain::new(DVec3::splat(-0.001), DVec3::new(0.031, 0.031, 0.05)).expect("valid").walls())
+        .walls(
+            Domain::new(DVec3::splat(-0.001), DVec3::new(0.031, 0.031, 0.05))
+                .expect("valid")
+                .walls(),
+        )
         .gravity(DVec3::new(0.0, 0.0, -9.81))
         .threads(threads)
         .build()
@@ -30,11 +36,19 @@ fn run(threads: usize) -> (Vec<[u64; 3]>, Vec<[u64; 3]>, u64) {
     let mut by_tag: Vec<(u32, [u64; 3], [u64; 3])> = (0..p.len())
         .map(|i| {
             let (x, w) = (p.position[i], p.angular_velocity[i]);
-            (p.tag()[i].0, [x.x.to_bits(), x.y.to_bits(), x.z.to_bits()], [w.x.to_bits(), w.y.to_bits(), w.z.to_bits()])
+            (
+                p.tag()[i].0,
+                [x.x.to_bits(), x.y.to_bits(), x.z.to_bits()],
+                [w.x.to_bits(), w.y.to_bits(), w.z.to_bits()],
+            )
         })
         .collect();
     by_tag.sort_by_key(|t| t.0);
-    (by_tag.iter().map(|t| t.1).collect(), by_tag.iter().map(|t| t.2).collect(), sim.rebuilds())
+    (
+        by_tag.iter().map(|t| t.1).collect(),
+        by_tag.iter().map(|t| t.2).collect(),
+        sim.rebuilds(),
+    )
 }
 
 #[test]

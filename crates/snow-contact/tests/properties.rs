@@ -123,7 +123,11 @@ proptest! {
 #[test]
 fn walton_braun_friction_follows_its_loading_curve() {
     let (k0, mu, n) = (3.0e4, 0.4, 2.0);
-    let materials = MaterialTable::single(Material { friction: mu, ..Material::ICE }).expect("valid");
+    let materials = MaterialTable::single(Material {
+        friction: mu,
+        ..Material::ICE
+    })
+    .expect("valid");
     let mut law = WaltonBraunFriction::new(k0).expect("valid");
     law.prepare(&materials).expect("ok");
     let gamma = 1.0 / 3.0;
@@ -133,7 +137,11 @@ fn walton_braun_friction_follows_its_loading_curve() {
     let ds = 1.2 * s_full / steps as f64;
     let dt = 1e-6;
     let g = geometry(1e-6, DVec3::new(ds / dt, 0.0, 0.0));
-    let nf = NormalForce { force: n, stiffness: 1e5, energy: 0.0 };
+    let nf = NormalForce {
+        force: n,
+        stiffness: 1e5,
+        energy: 0.0,
+    };
     let mut h = [0.0; 7];
     let mut worst: f64 = 0.0;
     for k in 1..=steps {
@@ -148,5 +156,9 @@ fn walton_braun_friction_follows_its_loading_curve() {
     let back = geometry(1e-6, DVec3::new(-ds / dt, 0.0, 0.0));
     let before = law.force(&g, &nf, &mut h, &ctx(dt)).force.x;
     let after = law.force(&back, &nf, &mut h, &ctx(dt)).force.x;
-    assert!(((after - before) / ds - k0).abs() < 1e-6 * k0, "unloading stiffness {}", (after - before) / ds);
+    assert!(
+        ((after - before) / ds - k0).abs() < 1e-6 * k0,
+        "unloading stiffness {}",
+        (after - before) / ds
+    );
 }

@@ -44,7 +44,12 @@ impl Default for TimeStep {
 /// | stability checks | every 10 steps (and before every observation) |
 ///
 /// ```
-/// use snow_dem::prelude::*;
+/// use glam::DVec3;
+/// use snow_contact::normal::WaltonBraun;
+/// use snow_contact::tangential::CoulombSpring;
+/// use snow_contact::ContactModel;
+/// use snow_core::{Material, MaterialTable, ParticleSpec, Particles, Wall};
+/// use snow_sim::SimulationBuilder;
 /// let materials = MaterialTable::single(Material::ICE).unwrap();
 /// let mut grains = Particles::new();
 /// grains.add(ParticleSpec::new(DVec3::new(0.0, 0.0, 0.6e-3), 0.5e-3), &materials).unwrap();
@@ -303,8 +308,10 @@ impl SimulationBuilder {
         let mut kn: f64 = 0.0;
         let mut kt: f64 = 0.0;
         // only the material pairs that can meet: grain–grain and grain–wall
-        let mut grain_materials: Vec<u32> =
-            (0..p.len()).filter(|&i| p.motion()[i] == MotionKind::Free).map(|i| p.material()[i]).collect();
+        let mut grain_materials: Vec<u32> = (0..p.len())
+            .filter(|&i| p.motion()[i] == MotionKind::Free)
+            .map(|i| p.material()[i])
+            .collect();
         grain_materials.sort_unstable();
         grain_materials.dedup();
         let mut pairs: Vec<u32> = Vec::new();

@@ -119,11 +119,15 @@ fn process_chunk(
             Some(g) => {
                 scratch.geometry[m] = g;
                 scratch.local[m] = k as u32;
-                for x in 0..wn {
-                    scratch.normal_history[m * wn + x] = row[x];
+                // element loops: these rows are a few values long, too short for memcpy
+                for (d, s) in scratch.normal_history[m * wn..(m + 1) * wn].iter_mut().zip(&row[..wn]) {
+                    *d = *s;
                 }
-                for x in 0..wt {
-                    scratch.tangential_history[m * wt + x] = row[wn + x];
+                for (d, s) in scratch.tangential_history[m * wt..(m + 1) * wt]
+                    .iter_mut()
+                    .zip(&row[wn..wn + wt])
+                {
+                    *d = *s;
                 }
                 m += 1;
             }
@@ -150,11 +154,14 @@ fn process_chunk(
     for a in 0..m {
         let k = scratch.local[a] as usize;
         let row = &mut history[k * width..(k + 1) * width];
-        for x in 0..wn {
-            row[x] = scratch.normal_history[a * wn + x];
+        for (d, s) in row[..wn].iter_mut().zip(&scratch.normal_history[a * wn..(a + 1) * wn]) {
+            *d = *s;
         }
-        for x in 0..wt {
-            row[wn + x] = scratch.tangential_history[a * wt + x];
+        for (d, s) in row[wn..wn + wt]
+            .iter_mut()
+            .zip(&scratch.tangential_history[a * wt..(a + 1) * wt])
+        {
+            *d = *s;
         }
         let g = &scratch.geometry[a];
         let ratio = g.overlap / g.effective_radius;
@@ -342,10 +349,8 @@ impl ContactEngine {
         let skin = grid.skin();
         let mut wall_candidates = Vec::new();
         for (w, wall) in walls.iter().enumerate() {
-            for i in 0..particles.len() {
-                if particles.motion()[i] == MotionKind::Free
-                    && wall.distance(particles.position[i]) < particles.radius()[i] + skin
-                {
+            for (i, (&x, &r)) in particles.position.iter().zip(particles.radius()).enumerate() {
+                if particles.motion()[i] == MotionKind::Free && wall.distance(x) < r + skin {
                     wall_candidates.push((PairKey::of_wall(w, tags[i]), i as u32, w as u32));
                 }
             }

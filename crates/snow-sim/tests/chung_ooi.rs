@@ -64,8 +64,16 @@ impl Hertzian {
 /// Runs a normal Hertz impact; returns (time, normal force) samples from first touch.
 fn hertz_impact(mat: snow_core::Material, r: f64, v: f64, wall: bool) -> (Hertzian, Vec<(f64, f64)>, f64, f64) {
     let m = 4.0 / 3.0 * std::f64::consts::PI * r.powi(3) * mat.density;
-    let rigid = snow_core::Material { youngs_modulus: 1.0e30, poisson_ratio: 0.0, ..mat };
-    let pair = if wall { MaterialPair::mix(&mat, &rigid) } else { MaterialPair::mix(&mat, &mat) };
+    let rigid = snow_core::Material {
+        youngs_modulus: 1.0e30,
+        poisson_ratio: 0.0,
+        ..mat
+    };
+    let pair = if wall {
+        MaterialPair::mix(&mat, &rigid)
+    } else {
+        MaterialPair::mix(&mat, &mat)
+    };
     let h = Hertzian {
         e_star: pair.effective_youngs_modulus,
         r_star: if wall { r } else { r / 2.0 },
@@ -75,9 +83,10 @@ fn hertz_impact(mat: snow_core::Material, r: f64, v: f64, wall: bool) -> (Hertzi
     let dt = h.duration() / 400.0;
     let gap = 2.0 * v * dt;
     let (grains, walls) = if wall {
-        (vec![ParticleSpec::new(DVec3::new(0.0, 0.0, r + gap), r).with_velocity(DVec3::new(0.0, 0.0, -v))], vec![
-            Wall::new(DVec3::ZERO, DVec3::Z).expect("valid"),
-        ])
+        (
+            vec![ParticleSpec::new(DVec3::new(0.0, 0.0, r + gap), r).with_velocity(DVec3::new(0.0, 0.0, -v))],
+            vec![Wall::new(DVec3::ZERO, DVec3::Z).expect("valid")],
+        )
     } else {
         (
             vec![
@@ -116,7 +125,10 @@ fn hertz_impact(mat: snow_core::Material, r: f64, v: f64, wall: bool) -> (Hertzi
         let (f, overlap) = if wall {
             (sim.wall_force(0).expect("wall").z.abs(), r - state(&sim, 0).0.z)
         } else {
-            (sim.particles().force[idx(&sim, 1)].x.abs(), 2.0 * r - (state(&sim, 1).0 - state(&sim, 0).0).length())
+            (
+                sim.particles().force[idx(&sim, 1)].x.abs(),
+                2.0 * r - (state(&sim, 1).0 - state(&sim, 0).0).length(),
+            )
         };
         let now = (sim.time(), overlap);
         if t_on.is_none() && prev.1 <= 0.0 && now.1 > 0.0 {
@@ -178,7 +190,6 @@ fn test2_elastic_normal_impact_on_a_rigid_wall() {
 /// `v` and angle `theta` (rad, from the normal).
 fn oblique(
     theta: f64,
-    mu: f64,
     normal: Box<dyn snow_contact::NormalLaw>,
     tangential: Box<dyn snow_contact::TangentialLaw>,
     mat: snow_core::Material,
@@ -186,7 +197,6 @@ fn oblique(
     v: f64,
     dt: f64,
 ) -> (f64, f64, f64) {
-    let _ = mu;
     let vel = DVec3::new(v * theta.sin(), 0.0, -v * theta.cos());
     let grains = [ParticleSpec::new(DVec3::new(0.0, 0.0, r + 2.0 * v * dt), r).with_velocity(vel)];
     let walls = [Wall::new(DVec3::ZERO, DVec3::Z).expect("valid")];
@@ -217,8 +227,13 @@ fn tests4_5_oblique_impacts_of_the_linear_spring_model() {
         let theta = (ratio * 3.5 * mu).atan();
         let (vn, vt) = (v * theta.cos(), v * theta.sin());
         let normal = Box::new(LinearSpringDashpot::new(kn, Damping::Restitution(1.0)).expect("valid"));
-        let tangential = Box::new(CoulombSpring::new(2.0 / 7.0 * kn).expect("valid").with_friction(mu).expect("valid"));
-        let (vt1, rw1, u1) = oblique(theta, mu, normal, tangential, mat, r, v, dt);
+        let tangential = Box::new(
+            CoulombSpring::new(2.0 / 7.0 * kn)
+                .expect("valid")
+                .with_friction(mu)
+                .expect("valid"),
+        );
+        let (vt1, rw1, u1) = oblique(theta, normal, tangential, mat, r, v, dt);
         let (vt_ref, rw_ref, u_ref) = if ratio <= 1.0 {
             (3.0 / 7.0 * vt, 10.0 / 7.0 * vt, -vt)
         } else if ratio >= 2.0 {
@@ -227,7 +242,9 @@ fn tests4_5_oblique_impacts_of_the_linear_spring_model() {
             // between the regimes slip is arrested during contact: no closed form
             continue;
         };
-        println!("tanθ/3.5μ = {ratio}: v_t' {vt1:.5} vs {vt_ref:.5}, Rω' {rw1:.5} vs {rw_ref:.5}, u' {u1:.5} vs {u_ref:.5}");
+        println!(
+            "tanθ/3.5μ = {ratio}: v_t' {vt1:.5} vs {vt_ref:.5}, Rω' {rw1:.5} vs {rw_ref:.5}, u' {u1:.5} vs {u_ref:.5}"
+        );
         let scale = vt.abs();
         assert!((vt1 - vt_ref).abs() < 0.02 * scale, "ratio {ratio}: v_t'");
         assert!((rw1 - rw_ref).abs() < 0.02 * scale, "ratio {ratio}: Rω'");
@@ -238,14 +255,16 @@ fn tests4_5_oblique_impacts_of_the_linear_spring_model() {
 #[test]
 fn test4_hertz_mindlin_gross_sliding_follows_impulse_theory() {
     let (r, mu, v) = (2.5e-3, 0.092, 3.9);
-    let mat = snow_core::Material { friction: mu, ..material(2700.0, 70e9, 0.33) };
+    let mat = snow_core::Material {
+        friction: mu,
+        ..material(2700.0, 70e9, 0.33)
+    };
     let dt = 2.0e-8;
     for &deg in &[45.0f64, 60.0, 75.0] {
         let theta = deg.to_radians();
         let (vn, vt) = (v * theta.cos(), v * theta.sin());
         let (vt1, rw1, _) = oblique(
             theta,
-            mu,
             Box::new(Hertz::with_restitution(1.0).expect("valid")),
             Box::new(Mindlin::with_restitution(1.0).expect("valid")),
             mat,

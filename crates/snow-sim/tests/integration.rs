@@ -36,18 +36,30 @@ fn energy_drift(friction: bool) -> f64 {
     let mut grains = Vec::new();
     let mut rng = snow_sim::scene::SplitMix64::new(3);
     for k in 0..6 {
-        let x = DVec3::new(1.5 * R + (k % 2) as f64 * 3.0 * R, 1.5 * R + ((k / 2) % 3) as f64 * 1.5 * R, 3.0 * R);
+        let x = DVec3::new(
+            1.5 * R + (k % 2) as f64 * 3.0 * R,
+            1.5 * R + ((k / 2) % 3) as f64 * 1.5 * R,
+            3.0 * R,
+        );
         let v = DVec3::new(rng.next_f64() - 0.5, rng.next_f64() - 0.5, rng.next_f64() - 0.5) * 10.0;
         grains.push(ParticleSpec::new(x, R * 0.7).with_velocity(v));
     }
-    let walls: Vec<Wall> = snow_core::Domain::new(DVec3::ZERO, DVec3::new(l, l, l)).expect("valid").walls().to_vec();
+    let walls: Vec<Wall> = snow_core::Domain::new(DVec3::ZERO, DVec3::new(l, l, l))
+        .expect("valid")
+        .walls()
+        .to_vec();
     let mut sim = scene(
         &grains,
         material(917.0, 9e9, 0.3),
         &walls,
         Box::new(LinearSpringDashpot::new(KN, Damping::Restitution(1.0)).expect("valid")),
         if friction {
-            Box::new(CoulombSpring::new(2.0 / 7.0 * KN).expect("valid").with_friction(100.0).expect("valid"))
+            Box::new(
+                CoulombSpring::new(2.0 / 7.0 * KN)
+                    .expect("valid")
+                    .with_friction(100.0)
+                    .expect("valid"),
+            )
         } else {
             Box::new(Frictionless)
         },
@@ -95,7 +107,8 @@ fn oscillation_error(integrator: Box<dyn Integrator>, steps_per_period: usize) -
     let amp = 0.5 * m * g / KN;
     let materials = MaterialTable::single(material(917.0, 9e9, 0.3)).expect("valid");
     let mut p = Particles::new();
-    p.add(ParticleSpec::new(DVec3::new(0.0, 0.0, z_eq - amp), R), &materials).expect("valid");
+    p.add(ParticleSpec::new(DVec3::new(0.0, 0.0, z_eq - amp), R), &materials)
+        .expect("valid");
     let dt = period / steps_per_period as f64;
     let model = snow_contact::ContactModel::new(
         Box::new(LinearSpringDashpot::new(KN, Damping::Restitution(1.0)).expect("valid")),
@@ -108,13 +121,17 @@ fn oscillation_error(integrator: Box<dyn Integrator>, steps_per_period: usize) -
         .time_step(TimeStep::Fixed(dt))
         .build()
         .expect("valid");
-    sim.run((10 * steps_per_period + steps_per_period / 4) as u64).expect("stable");
+    sim.run((10 * steps_per_period + steps_per_period / 4) as u64)
+        .expect("stable");
     let exact = z_eq - amp * (omega * sim.time()).cos();
     (state(&sim, 0).0.z - exact).abs() / amp
 }
 
 fn slope(integrator: impl Fn() -> Box<dyn Integrator>, n: [usize; 4]) -> f64 {
-    let pts: Vec<(f64, f64)> = n.iter().map(|&k| ((1.0 / k as f64).ln(), oscillation_error(integrator(), k).ln())).collect();
+    let pts: Vec<(f64, f64)> = n
+        .iter()
+        .map(|&k| ((1.0 / k as f64).ln(), oscillation_error(integrator(), k).ln()))
+        .collect();
     // least-squares slope of ln(error) against ln(dt)
     let mx = pts.iter().map(|p| p.0).sum::<f64>() / pts.len() as f64;
     let my = pts.iter().map(|p| p.1).sum::<f64>() / pts.len() as f64;
@@ -135,7 +152,10 @@ fn symplectic_euler_converges_at_first_order() {
     let s = slope(|| Box::new(SymplecticEuler::new()), [400, 800, 1600, 3200]);
     println!("symplectic Euler: log–log slope {s:.3}");
     assert!((s - 1.0).abs() < 0.15, "slope {s}");
-    assert!(oscillation_error(Box::new(SymplecticEuler::new()), 100) > oscillation_error(Box::new(VelocityVerlet::new()), 100));
+    assert!(
+        oscillation_error(Box::new(SymplecticEuler::new()), 100)
+            > oscillation_error(Box::new(VelocityVerlet::new()), 100)
+    );
 }
 
 #[test]
@@ -179,7 +199,11 @@ impl NormalLaw for UnderstatedSpring {
     fn force(&self, g: &ContactGeometry, _h: &mut [f64], _ctx: &StepContext) -> NormalForce {
         // an active "spring" that pumps energy in: negative damping
         let k = 1.0e9;
-        NormalForce { force: k * g.overlap - 10.0 * g.approach_velocity, stiffness: k, energy: 0.0 }
+        NormalForce {
+            force: k * g.overlap - 10.0 * g.approach_velocity,
+            stiffness: k,
+            energy: 0.0,
+        }
     }
 }
 
@@ -188,10 +212,17 @@ fn stability_monitor_stops_a_diverging_run_with_a_typed_error() {
     let materials = MaterialTable::single(material(917.0, 9e9, 0.3)).expect("valid");
     let mut p = Particles::new();
     for k in 0..2 {
-        p.add(ParticleSpec::new(DVec3::new(k as f64 * 1.9 * R, 0.0, 0.0), R), &materials).expect("valid");
+        p.add(
+            ParticleSpec::new(DVec3::new(k as f64 * 1.9 * R, 0.0, 0.0), R),
+            &materials,
+        )
+        .expect("valid");
     }
     let model = snow_contact::ContactModel::new(Box::new(UnderstatedSpring), Box::new(Frictionless));
-    let mut sim = SimulationBuilder::new(p, materials, model).time_step(TimeStep::Fixed(1e-6)).build().expect("builds");
+    let mut sim = SimulationBuilder::new(p, materials, model)
+        .time_step(TimeStep::Fixed(1e-6))
+        .build()
+        .expect("builds");
     let mut observed = 0;
     let result = sim.run_observed(10_000, 1, &mut |s| {
         observed += 1;

@@ -54,29 +54,43 @@ proptest! {
 fn one_grain() -> (Particles, MaterialTable) {
     let materials = MaterialTable::single(Material::ICE).expect("valid");
     let mut p = Particles::new();
-    p.add(ParticleSpec::new(DVec3::new(0.0, 0.0, 1e-3), 0.5e-3), &materials).expect("valid");
+    p.add(ParticleSpec::new(DVec3::new(0.0, 0.0, 1e-3), 0.5e-3), &materials)
+        .expect("valid");
     (p, materials)
 }
 
 #[test]
 fn bad_scenes_give_typed_errors() {
     let (p, m) = one_grain();
-    match SimulationBuilder::new(p, m, model()).time_step(TimeStep::Fixed(1e-3)).build() {
+    match SimulationBuilder::new(p, m, model())
+        .time_step(TimeStep::Fixed(1e-3))
+        .build()
+    {
         Err(e @ SetupError::TimeStepTooLarge { .. }) => println!("{e}"),
         other => panic!("expected TimeStepTooLarge, got {other:?}"),
     }
     let (p, m) = one_grain();
     assert!(matches!(
-        SimulationBuilder::new(p, m, model()).time_step(TimeStep::Fixed(-1.0)).build(),
+        SimulationBuilder::new(p, m, model())
+            .time_step(TimeStep::Fixed(-1.0))
+            .build(),
         Err(SetupError::Param(ParamError::OutOfRange { field: "time step", .. }))
     ));
     let (p, m) = one_grain();
     assert!(matches!(
-        SimulationBuilder::new(p, m, model()).time_step(TimeStep::Auto { safety: 1.5 }).build(),
-        Err(SetupError::Param(ParamError::OutOfRange { field: "time step safety factor", .. }))
+        SimulationBuilder::new(p, m, model())
+            .time_step(TimeStep::Auto { safety: 1.5 })
+            .build(),
+        Err(SetupError::Param(ParamError::OutOfRange {
+            field: "time step safety factor",
+            ..
+        }))
     ));
     let (p, m) = one_grain();
-    assert!(matches!(SimulationBuilder::new(p, m, model()).threads(0).build(), Err(SetupError::Threads { .. })));
+    assert!(matches!(
+        SimulationBuilder::new(p, m, model()).threads(0).build(),
+        Err(SetupError::Threads { .. })
+    ));
     let (p, m) = one_grain();
     assert!(matches!(
         SimulationBuilder::new(p, m, model()).skin(0.0).build(),
@@ -84,23 +98,38 @@ fn bad_scenes_give_typed_errors() {
     ));
     let (p, m) = one_grain();
     assert!(matches!(
-        SimulationBuilder::new(p, m, model()).gravity(DVec3::new(f64::NAN, 0.0, 0.0)).build(),
+        SimulationBuilder::new(p, m, model())
+            .gravity(DVec3::new(f64::NAN, 0.0, 0.0))
+            .build(),
         Err(SetupError::Param(ParamError::NotFinite { field: "gravity", .. }))
     ));
     let (p, m) = one_grain();
     let wall = Wall::new(DVec3::ZERO, DVec3::Z).expect("valid").with_material(4);
     assert!(matches!(
         SimulationBuilder::new(p, m, model()).wall(wall).build(),
-        Err(SetupError::Param(ParamError::BadIndex { field: "material", value: 4, .. }))
+        Err(SetupError::Param(ParamError::BadIndex {
+            field: "material",
+            value: 4,
+            ..
+        }))
     ));
     let (p, m) = one_grain();
     let domain = Domain::new(DVec3::splat(1.0), DVec3::splat(2.0)).expect("valid");
-    assert!(matches!(SimulationBuilder::new(p, m, model()).domain(domain).build(), Err(SetupError::OutsideDomain { .. })));
+    assert!(matches!(
+        SimulationBuilder::new(p, m, model()).domain(domain).build(),
+        Err(SetupError::OutsideDomain { .. })
+    ));
     let m = MaterialTable::single(Material::ICE).expect("valid");
-    assert!(matches!(SimulationBuilder::new(Particles::new(), m, model()).build(), Err(SetupError::Missing(_))));
+    assert!(matches!(
+        SimulationBuilder::new(Particles::new(), m, model()).build(),
+        Err(SetupError::Missing(_))
+    ));
     // law constructors
     assert!(WaltonBraun::new(1.0, 0.5).is_err());
-    assert!(WaltonBraunFriction::new(1.0).expect("valid").with_exponent(1.0).is_err());
+    assert!(WaltonBraunFriction::new(1.0)
+        .expect("valid")
+        .with_exponent(1.0)
+        .is_err());
     assert!(snow_contact::normal::LinearSpringDashpot::new(1.0, snow_contact::normal::Damping::Rate(-1.0)).is_err());
     assert!(snow_integrate::LocalDamping::new(1.0).is_err());
     assert!(snow_integrate::StabilityMonitor::new(0.0).is_err());
@@ -110,9 +139,16 @@ fn bad_scenes_give_typed_errors() {
 fn a_grain_leaving_the_domain_stops_the_run() {
     let materials = MaterialTable::single(Material::ICE).expect("valid");
     let mut p = Particles::new();
-    p.add(ParticleSpec::new(DVec3::ZERO, 0.5e-3).with_velocity(DVec3::new(1.0, 0.0, 0.0)), &materials).expect("valid");
+    p.add(
+        ParticleSpec::new(DVec3::ZERO, 0.5e-3).with_velocity(DVec3::new(1.0, 0.0, 0.0)),
+        &materials,
+    )
+    .expect("valid");
     let domain = Domain::new(DVec3::splat(-1e-3), DVec3::splat(1e-3)).expect("valid");
-    let mut sim = SimulationBuilder::new(p, materials, model()).domain(domain).build().expect("valid");
+    let mut sim = SimulationBuilder::new(p, materials, model())
+        .domain(domain)
+        .build()
+        .expect("valid");
     let err = sim.run(100_000).expect_err("the grain flies out");
     assert!(matches!(err, snow_sim::RunError::LeftDomain { grain: 0, .. }), "{err}");
 }

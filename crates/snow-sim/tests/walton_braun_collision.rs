@@ -38,8 +38,16 @@ fn collide(e: f64, wall: bool) -> (Outcome, f64) {
     } else {
         (
             vec![
-                ParticleSpec::new(DVec3::new(-R - gap / 2.0, 0.0, 0.0), R).with_velocity(DVec3::new(v0 / 2.0, 0.0, 0.0)),
-                ParticleSpec::new(DVec3::new(R + gap / 2.0, 0.0, 0.0), R).with_velocity(DVec3::new(-v0 / 2.0, 0.0, 0.0)),
+                ParticleSpec::new(DVec3::new(-R - gap / 2.0, 0.0, 0.0), R).with_velocity(DVec3::new(
+                    v0 / 2.0,
+                    0.0,
+                    0.0,
+                )),
+                ParticleSpec::new(DVec3::new(R + gap / 2.0, 0.0, 0.0), R).with_velocity(DVec3::new(
+                    -v0 / 2.0,
+                    0.0,
+                    0.0,
+                )),
             ],
             vec![],
         )
@@ -67,7 +75,12 @@ fn collide(e: f64, wall: bool) -> (Outcome, f64) {
             t_on = Some(prev.0 + (now.0 - prev.0) * (-prev.1) / (now.1 - prev.1));
         }
         // the force vanishes when, unloading, the overlap falls to α₀
-        if t_on.is_some() && t_off.is_none() && alpha_max > 0.0 && prev.1 > plastic && now.1 <= plastic && now.1 < prev.1
+        if t_on.is_some()
+            && t_off.is_none()
+            && alpha_max > 0.0
+            && prev.1 > plastic
+            && now.1 <= plastic
+            && now.1 < prev.1
         {
             t_off = Some(prev.0 + (now.0 - prev.0) * (prev.1 - plastic) / (prev.1 - now.1));
         }
@@ -76,7 +89,11 @@ fn collide(e: f64, wall: bool) -> (Outcome, f64) {
         }
         prev = now;
     }
-    let v_out = if wall { state(&sim, 0).1.z } else { state(&sim, 1).1.x - state(&sim, 0).1.x };
+    let v_out = if wall {
+        state(&sim, 0).1.z
+    } else {
+        state(&sim, 1).1.x - state(&sim, 0).1.x
+    };
     let outcome = Outcome {
         restitution: v_out / v0,
         duration: t_off.expect("force ended") - t_on.expect("contact began"),
@@ -100,9 +117,17 @@ fn binary_collision_matches_walton_braun_theory() {
         );
         assert!(rel(o.restitution, e) < 5e-3, "e = {e}: measured {}", o.restitution);
         assert!(rel(o.duration, tc) < 1e-2, "e = {e}: duration {} vs {tc}", o.duration);
-        assert!(rel(o.max_overlap, alpha_max) < 5e-3, "e = {e}: α_max {} vs {alpha_max}", o.max_overlap);
+        assert!(
+            rel(o.max_overlap, alpha_max) < 5e-3,
+            "e = {e}: α_max {} vs {alpha_max}",
+            o.max_overlap
+        );
         let alpha0 = alpha_max * (1.0 - e * e);
-        assert!(rel(o.plastic_overlap, alpha0) < 5e-3, "e = {e}: α₀ {} vs {alpha0}", o.plastic_overlap);
+        assert!(
+            rel(o.plastic_overlap, alpha0) < 5e-3,
+            "e = {e}: α₀ {} vs {alpha0}",
+            o.plastic_overlap
+        );
     }
 }
 

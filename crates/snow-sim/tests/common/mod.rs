@@ -10,7 +10,13 @@ pub use glam::DVec3;
 
 /// A material with the given density, modulus and Poisson ratio.
 pub fn material(density: f64, e: f64, nu: f64) -> Material {
-    Material { density, youngs_modulus: e, poisson_ratio: nu, friction: 0.3, restitution: 1.0 }
+    Material {
+        density,
+        youngs_modulus: e,
+        poisson_ratio: nu,
+        friction: 0.3,
+        restitution: 1.0,
+    }
 }
 
 /// A scene of the given grains and walls, no gravity, fixed step, checked every step.
