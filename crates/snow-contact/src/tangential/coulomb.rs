@@ -81,10 +81,7 @@ impl TangentialLaw for CoulombSpring {
     }
 
     fn prepare(&mut self, materials: &MaterialTable) -> Result<(), ParamError> {
-        let n = materials.len() as u32;
-        self.pair_mu = (0..n * n)
-            .map(|p| self.mu.unwrap_or(materials.pair_by_index(p).friction))
-            .collect();
+        self.pair_mu = super::friction_per_pair(self.mu, materials);
         Ok(())
     }
 
@@ -104,8 +101,6 @@ impl TangentialLaw for CoulombSpring {
         ctx: &StepContext,
         out: &mut [TangentialForce],
     ) {
-        for (((g, n), h), o) in g.iter().zip(n).zip(h.chunks_exact_mut(3)).zip(out.iter_mut()) {
-            *o = self.kernel(g, n, h, ctx.dt);
-        }
+        super::batch(g, n, h, 3, out, |g, n, h| self.kernel(g, n, h, ctx.dt));
     }
 }

@@ -97,8 +97,6 @@ impl TangentialLaw for Mindlin {
         ctx: &StepContext,
         out: &mut [TangentialForce],
     ) {
-        for (((g, n), h), o) in g.iter().zip(n).zip(h.chunks_exact_mut(3)).zip(out.iter_mut()) {
-            *o = self.kernel(g, n, h, ctx.dt);
-        }
+        super::batch(g, n, h, 3, out, |g, n, h| self.kernel(g, n, h, ctx.dt));
     }
 }

@@ -9,9 +9,40 @@ pub use mindlin::Mindlin;
 pub use walton_braun_friction::WaltonBraunFriction;
 
 use glam::DVec3;
+use snow_core::MaterialTable;
 
 use crate::geometry::ContactGeometry;
-use crate::law::TangentialForce;
+use crate::law::{NormalForce, TangentialForce};
+
+/// Friction coefficient of every material pair: `fixed` if given, else the
+/// pair's mixed value, indexed like `MaterialTable::pair_index`.
+pub(crate) fn friction_per_pair(fixed: Option<f64>, materials: &MaterialTable) -> Vec<f64> {
+    let n = materials.len() as u32;
+    (0..n * n)
+        .map(|p| fixed.unwrap_or(materials.pair_by_index(p).friction))
+        .collect()
+}
+
+/// The tight loop of a built-in law's `force_batch`: `kernel` applied to
+/// each contact with its history row of `width` values.
+#[inline(always)]
+pub(crate) fn batch(
+    geometry: &[ContactGeometry],
+    normal: &[NormalForce],
+    history: &mut [f64],
+    width: usize,
+    out: &mut [TangentialForce],
+    kernel: impl Fn(&ContactGeometry, &NormalForce, &mut [f64]) -> TangentialForce,
+) {
+    for (((g, n), h), o) in geometry
+        .iter()
+        .zip(normal)
+        .zip(history.chunks_exact_mut(width))
+        .zip(out.iter_mut())
+    {
+        *o = kernel(g, n, h);
+    }
+}
 
 /// Rotates a stored tangential vector into the current tangent plane (unit
 /// normal `n`), keeping its length: the grains may have rolled since it was

@@ -136,10 +136,7 @@ impl TangentialLaw for WaltonBraunFriction {
     }
 
     fn prepare(&mut self, materials: &MaterialTable) -> Result<(), ParamError> {
-        let n = materials.len() as u32;
-        self.pair_mu = (0..n * n)
-            .map(|p| self.mu.unwrap_or(materials.pair_by_index(p).friction))
-            .collect();
+        self.pair_mu = super::friction_per_pair(self.mu, materials);
         Ok(())
     }
 
@@ -159,8 +156,6 @@ impl TangentialLaw for WaltonBraunFriction {
         ctx: &StepContext,
         out: &mut [TangentialForce],
     ) {
-        for (((g, n), h), o) in g.iter().zip(n).zip(h.chunks_exact_mut(7)).zip(out.iter_mut()) {
-            *o = self.kernel(g, n, h, ctx.dt);
-        }
+        super::batch(g, n, h, 7, out, |g, n, h| self.kernel(g, n, h, ctx.dt));
     }
 }
