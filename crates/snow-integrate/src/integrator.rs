@@ -90,6 +90,26 @@ fn each_grain(k: KinematicsMut<'_>, f: impl Fn(Grain<'_>, DVec3, DVec3, f64, f64
     run(position, velocity, angular_velocity, orientation, 0);
 }
 
+/// Kicks free grains by `kick` (s) of their force and torque, then moves
+/// free and prescribed grains by `drift` (s) of their velocity (and spin,
+/// if `orient`); fixed grains stay.
+fn kick_and_drift(particles: &mut Particles, kick: f64, drift: f64, orient: bool) {
+    each_grain(particles.kinematics_mut(), |g, f, t, im, ii, motion| {
+        match motion {
+            MotionKind::Free => {
+                *g.v += f * (kick * im);
+                *g.w += t * (kick * ii);
+            }
+            MotionKind::Prescribed => {}
+            MotionKind::Fixed => return,
+        }
+        *g.x += *g.v * drift;
+        if orient {
+            *g.q = rotate(*g.q, *g.w, drift);
+        }
+    });
+}
+
 /// Velocity Verlet (kick–drift–kick) for translation and rotation.
 ///
 /// predict: v += ½Δt F/m, x += Δt v, ω += ½Δt τ/I, q ← exp(ωΔt/2) q;
@@ -132,22 +152,7 @@ impl Integrator for VelocityVerlet {
     }
 
     fn predict(&self, particles: &mut Particles, dt: f64) {
-        let half = 0.5 * dt;
-        let orient = self.orientation;
-        each_grain(particles.kinematics_mut(), |g, f, t, im, ii, motion| {
-            match motion {
-                MotionKind::Free => {
-                    *g.v += f * (half * im);
-                    *g.w += t * (half * ii);
-                }
-                MotionKind::Prescribed => {}
-                MotionKind::Fixed => return,
-            }
-            *g.x += *g.v * dt;
-            if orient {
-                *g.q = rotate(*g.q, *g.w, dt);
-            }
-        });
+        kick_and_drift(particles, 0.5 * dt, dt, self.orientation);
     }
 
     fn correct(&self, particles: &mut Particles, dt: f64) {
@@ -196,21 +201,7 @@ impl Integrator for SymplecticEuler {
     }
 
     fn predict(&self, particles: &mut Particles, dt: f64) {
-        let orient = self.orientation;
-        each_grain(particles.kinematics_mut(), |g, f, t, im, ii, motion| {
-            match motion {
-                MotionKind::Free => {
-                    *g.v += f * (dt * im);
-                    *g.w += t * (dt * ii);
-                }
-                MotionKind::Prescribed => {}
-                MotionKind::Fixed => return,
-            }
-            *g.x += *g.v * dt;
-            if orient {
-                *g.q = rotate(*g.q, *g.w, dt);
-            }
-        });
+        kick_and_drift(particles, dt, dt, self.orientation);
     }
 
     fn correct(&self, _particles: &mut Particles, _dt: f64) {}
