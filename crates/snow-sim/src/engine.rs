@@ -46,6 +46,8 @@ pub struct ForceStats {
 impl ForceStats {
     fn merge(&mut self, other: &ForceStats) {
         self.stored_energy += other.stored_energy;
+        self.grain_contacts += other.grain_contacts;
+        self.wall_contacts += other.wall_contacts;
         if other.worst_overlap > self.worst_overlap {
             self.worst_overlap = other.worst_overlap;
             self.worst_grain = other.worst_grain;
@@ -243,7 +245,7 @@ pub(crate) struct ContactEngine {
     wall_material: Vec<u32>,
     layout: Layout,
     partitions: Vec<Partition>,
-    scratch: ChunkScratch,
+    wall_scratch: ChunkScratch,
     candidates: Vec<[u32; 2]>,
 }
 
@@ -262,7 +264,7 @@ impl ContactEngine {
                 tangential: wt,
             },
             partitions: Vec::new(),
-            scratch: ChunkScratch::default(),
+            wall_scratch: ChunkScratch::default(),
             candidates: Vec::new(),
         }
     }
@@ -290,19 +292,9 @@ impl ContactEngine {
         let mat = particles.material();
         let n = particles.len();
         let parts = (n / GRAINS_PER_PARTITION).clamp(1, MAX_PARTITIONS);
-        let bound = |p: usize| p * n / parts;
-        let owner = |g: u32| ((g as usize * parts) / n.max(1)).min(parts - 1);
-        // ownership by range: grain g belongs to p with bound(p) <= g < bound(p+1)
-        let owner = |g: u32| {
-            let mut p = owner(g);
-            while p > 0 && (g as usize) < bound(p) {
-                p -= 1;
-            }
-            while p + 1 < parts && (g as usize) >= bound(p + 1) {
-                p += 1;
-            }
-            p
-        };
+        // partition p owns the grains bounds[p]..bounds[p + 1]
+        let bounds: Vec<usize> = (0..=parts).map(|p| p * n / parts).collect();
+        let owner = |g: u32| bounds[1..parts].partition_point(|&b| b <= g as usize);
         self.candidates.clear();
         grid.candidate_pairs(&particles.position, particles.radius(), &mut self.candidates);
         let mut keyed: Vec<(usize, PairKey, u32, u32)> = self
@@ -335,7 +327,7 @@ impl ContactEngine {
         debug_assert_eq!(self.pairs.len(), keyed_pairs.len());
         self.partitions.resize_with(parts, Partition::default);
         for (p, part) in self.partitions.iter_mut().enumerate() {
-            part.grains = bound(p)..bound(p + 1);
+            part.grains = bounds[p]..bounds[p + 1];
             part.pairs = counts[p]..counts[p + 1];
         }
         self.pair_material = self
@@ -403,7 +395,7 @@ impl ContactEngine {
 
         // split grains and pair history into the partitions' disjoint pieces
         let mut tasks = Vec::with_capacity(self.partitions.len());
-        let (mut f_rest, mut t_rest, mut h_rest) = (force, torque, history);
+        let (mut f_rest, mut t_rest, mut h_rest) = (&mut *force, &mut *torque, history);
         for part in self.partitions.iter_mut() {
             let (f, fr) = std::mem::take(&mut f_rest).split_at_mut(part.grains.len());
             let (t, tr) = std::mem::take(&mut t_rest).split_at_mut(part.grains.len());
@@ -467,35 +459,16 @@ impl ContactEngine {
             tasks.into_iter().for_each(run);
         }
 
-        let KinematicsMut { force, torque, .. } = particles.kinematics_mut();
         let mut stats = ForceStats::default();
         for part in &self.partitions {
             for c in &part.foreign {
                 force[c.grain as usize] += c.force;
                 torque[c.grain as usize] += c.torque;
             }
-            stats.grain_contacts += part.stats.grain_contacts;
             stats.merge(&part.stats);
         }
 
         // walls: few contacts, always in store order on this thread
-        let KinematicsMut {
-            position,
-            velocity,
-            angular_velocity,
-            force,
-            torque,
-            radius,
-            inv_mass,
-            ..
-        } = particles.kinematics_mut();
-        let bodies = Bodies {
-            position,
-            velocity,
-            angular_velocity,
-            radius,
-            inv_mass,
-        };
         let (_, grains, wall_of, history) = self.walls.split_mut();
         let material = &self.wall_material;
         for (c, h) in history.chunks_mut(chunk_rows).enumerate() {
@@ -511,7 +484,7 @@ impl ContactEngine {
                     let i = grains[base + k] as usize;
                     ContactGeometry::sphere_wall(&bodies.get(i), &walls[wall_of[base + k] as usize], material[base + k])
                 },
-                &mut self.scratch,
+                &mut self.wall_scratch,
                 |k, pf| {
                     let i = grains[base + k] as usize;
                     force[i] -= pf.force;
