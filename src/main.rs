@@ -7,7 +7,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
 use snow_dem::prelude::*;
 use snow_dem::sim::output::{energy_row, write_vtk, CsvSeries, ENERGY_COLUMNS};
 use snow_dem::sim::scene::jittered_lattice;
@@ -22,35 +22,38 @@ struct Cli {
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Settle a column of ice grains in a box under gravity.
-    Settle {
-        /// Number of grains.
-        #[arg(long, default_value_t = 2000)]
-        grains: usize,
-        /// Grain radius, m.
-        #[arg(long, default_value_t = 0.5e-3)]
-        radius: f64,
-        /// Simulated time, s.
-        #[arg(long, default_value_t = 0.08)]
-        duration: f64,
-        /// Loading stiffness K1 of the Walton–Braun contact, N/m.
-        #[arg(long, default_value_t = 1.0e5)]
-        stiffness: f64,
-        /// Restitution of the Walton–Braun contact.
-        #[arg(long, default_value_t = 0.5)]
-        restitution: f64,
-        /// Friction coefficient.
-        #[arg(long, default_value_t = 0.3)]
-        friction: f64,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Number of VTK snapshots.
-        #[arg(long, default_value_t = 5)]
-        snapshots: u64,
-        /// Output folder.
-        #[arg(long, default_value = "results/settle")]
-        out: PathBuf,
-    },
+    Settle(SettleArgs),
+}
+
+#[derive(Args, Debug)]
+struct SettleArgs {
+    /// Number of grains.
+    #[arg(long, default_value_t = 2000)]
+    grains: usize,
+    /// Grain radius, m.
+    #[arg(long, default_value_t = 0.5e-3)]
+    radius: f64,
+    /// Simulated time, s.
+    #[arg(long, default_value_t = 0.08)]
+    duration: f64,
+    /// Loading stiffness K1 of the Walton–Braun contact, N/m.
+    #[arg(long, default_value_t = 1.0e5)]
+    stiffness: f64,
+    /// Restitution of the Walton–Braun contact.
+    #[arg(long, default_value_t = 0.5)]
+    restitution: f64,
+    /// Friction coefficient.
+    #[arg(long, default_value_t = 0.3)]
+    friction: f64,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Number of VTK snapshots.
+    #[arg(long, default_value_t = 5)]
+    snapshots: u64,
+    /// Output folder.
+    #[arg(long, default_value = "results/settle")]
+    out: PathBuf,
 }
 
 fn main() {
@@ -63,42 +66,22 @@ fn main() {
 
 fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
     match cli.command {
-        Command::Settle {
-            grains,
-            radius,
-            duration,
-            stiffness,
-            restitution,
-            friction,
-            threads,
-            snapshots,
-            out,
-        } => settle(
-            grains,
-            radius,
-            duration,
-            stiffness,
-            restitution,
-            friction,
-            threads,
-            snapshots,
-            out,
-        ),
+        Command::Settle(args) => settle(args),
     }
 }
 
-#[allow(clippy::too_many_arguments)]
-fn settle(
-    count: usize,
-    radius: f64,
-    duration: f64,
-    stiffness: f64,
-    restitution: f64,
-    friction: f64,
-    threads: Option<usize>,
-    snapshots: u64,
-    out: PathBuf,
-) -> Result<(), Box<dyn std::error::Error>> {
+fn settle(args: SettleArgs) -> Result<(), Box<dyn std::error::Error>> {
+    let SettleArgs {
+        grains: count,
+        radius,
+        duration,
+        stiffness,
+        restitution,
+        friction,
+        threads,
+        snapshots,
+        out,
+    } = args;
     if count == 0 {
         return Err("--grains must be at least 1".into());
     }
