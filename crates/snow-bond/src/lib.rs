@@ -1,5 +1,78 @@
 //! # snow-bond
 //!
-//! Ice bonds between grains: beam bonds, Glen creep, sintering, rupture and
-//! formation. This crate is a placeholder that keeps the workspace layout
-//! whole; the bond laws arrive with the ice-bonds work.
+//! Ice bonds between grains. A [`Bond`] is the rest state of one ice neck
+//! (radius, rest length, both grains' orientations at bonding); a
+//! [`BondLaw`] turns the kinematics of its two grains into balanced forces
+//! and moments ([`BeamBond`] is the elastic Timoshenko beam); a
+//! [`RuptureCriterion`] decides when it breaks ([`MaxStress`],
+//! [`MohrCoulomb`]); a [`BondFormation`] rule freezes touching grains
+//! together ([`SustainedContact`]). [`BondModel`] composes the three and
+//! [`BondStore`] holds the bonds of a scene. With the feature `testing`,
+//! [`testing`] checks any bond law for the invariants every law must keep.
+//!
+//! SI units throughout.
+
+pub mod beam;
+pub mod bond;
+pub mod formation;
+pub mod kinematics;
+pub mod law;
+pub mod rupture;
+pub mod store;
+#[cfg(feature = "testing")]
+pub mod testing;
+
+pub use beam::{BeamBond, BeamStiffness, ShearDeformation};
+pub use bond::Bond;
+pub use formation::{BondFormation, ContactState, SustainedContact};
+pub use kinematics::{BondDeformation, BondEnd, BondKinematics};
+pub use law::{balanced, BondForce, BondLaw, BondLoad, BondStiffness, BondStress};
+pub use rupture::{ice_tensile_strength, MaxStress, MohrCoulomb, RuptureCriterion, RuptureEvent, RuptureMode, Unbreakable};
+pub use store::BondStore;
+
+/// The bond laws of a simulation: how bonds deform, when they break and
+/// when new ones form.
+#[derive(Debug)]
+pub struct BondModel {
+    law: Box<dyn BondLaw>,
+    rupture: Box<dyn RuptureCriterion>,
+    formation: Option<Box<dyn BondFormation>>,
+}
+
+impl BondModel {
+    /// Bonds obeying `law` that never break and never form during a run.
+    pub fn new(law: Box<dyn BondLaw>) -> Self {
+        Self {
+            law,
+            rupture: Box::new(Unbreakable),
+            formation: None,
+        }
+    }
+
+    /// The same model with this rupture criterion.
+    pub fn with_rupture(mut self, rupture: Box<dyn RuptureCriterion>) -> Self {
+        self.rupture = rupture;
+        self
+    }
+
+    /// The same model with this formation rule.
+    pub fn with_formation(mut self, formation: Box<dyn BondFormation>) -> Self {
+        self.formation = Some(formation);
+        self
+    }
+
+    /// The bond law.
+    pub fn law(&self) -> &dyn BondLaw {
+        self.law.as_ref()
+    }
+
+    /// The rupture criterion.
+    pub fn rupture(&self) -> &dyn RuptureCriterion {
+        self.rupture.as_ref()
+    }
+
+    /// The formation rule, if bonds form during a run.
+    pub fn formation(&self) -> Option<&dyn BondFormation> {
+        self.formation.as_deref()
+    }
+}

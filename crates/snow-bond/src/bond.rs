@@ -1,0 +1,173 @@
+//! The state of one bond, fixed at its birth.
+
+use glam::{DQuat, DVec3};
+use snow_core::error::{check_finite, check_positive};
+use snow_core::ParamError;
+
+use crate::kinematics::{shortest_rotation, twist_angle, BondDeformation, BondKinematics};
+
+/// One ice bond (neck) between grains i (lower tag) and j, with the
+/// geometry it was born with.
+///
+/// The rest state is what the grains looked like at bonding: the rest
+/// length L (centre distance, m), the axis n₀ and both grains' orientations
+/// q₀ᵢ, q₀ⱼ. From these the bond keeps, in each grain's body frame, the
+/// material axis aᵢ = q₀ᵢ⁻¹ n₀ and aⱼ = q₀ⱼ⁻¹ n₀, and the reference
+/// relative rotation q₀ⱼ⁻¹ q₀ᵢ, so rotations are measured in total, never
+/// summed from increments. Pair constants (effective mass and moment of
+/// inertia) are also fixed at birth.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bond {
+    radius: f64,
+    rest_length: f64,
+    rest_axis: DVec3,
+    rest_orientation: [DQuat; 2],
+    attachment: [DVec3; 2],
+    reference_twist: DQuat,
+    born_at: f64,
+    effective_mass: f64,
+    effective_inertia: f64,
+}
+
+impl Bond {
+    /// A bond of radius `radius` (m) between two grains in the state
+    /// `kinematics`, at rest in that state, born at time `time` (s).
+    /// `effective_mass` (kg) and `effective_inertia` (kg m²) are those of the
+    /// pair, 1/(1/mᵢ + 1/mⱼ) and likewise for the moments of inertia (used
+    /// by bond damping and stability estimates).
+    pub fn at_rest(
+        kinematics: &BondKinematics,
+        radius: f64,
+        time: f64,
+        effective_mass: f64,
+        effective_inertia: f64,
+    ) -> Result<Self, ParamError> {
+        check_positive("bond radius", radius, "m")?;
+        check_finite("bond birth time", time)?;
+        check_positive("bond effective mass", effective_mass, "kg")?;
+        check_positive("bond effective moment of inertia", effective_inertia, "kg m^2")?;
+        let d = kinematics.separation();
+        let rest_length = d.length();
+        if !(rest_length.is_finite() && rest_length > 0.0) {
+            return Err(ParamError::OutOfRange {
+                field: "bond rest length (centre distance)",
+                value: rest_length,
+                unit: "m",
+                valid: "(0, inf)",
+            });
+        }
+        let n = d / rest_length;
+        let (qi, qj) = (
+            kinematics.i.orientation.normalize(),
+            kinematics.j.orientation.normalize(),
+        );
+        Ok(Self {
+            radius,
+            rest_length,
+            rest_axis: n,
+            rest_orientation: [qi, qj],
+            attachment: [qi.inverse() * n, qj.inverse() * n],
+            reference_twist: qj.inverse() * qi,
+            born_at: time,
+            effective_mass,
+            effective_inertia,
+        })
+    }
+
+    /// Bond (neck) radius r_b, m.
+    #[inline]
+    pub fn radius(&self) -> f64 {
+        self.radius
+    }
+
+    /// Rest length L (centre distance at bonding), m.
+    #[inline]
+    pub fn rest_length(&self) -> f64 {
+        self.rest_length
+    }
+
+    /// Bond axis at bonding (unit, i to j).
+    pub fn rest_axis(&self) -> DVec3 {
+        self.rest_axis
+    }
+
+    /// Orientations of grains i and j at bonding.
+    pub fn rest_orientation(&self) -> [DQuat; 2] {
+        self.rest_orientation
+    }
+
+    /// Time of bonding, s.
+    pub fn born_at(&self) -> f64 {
+        self.born_at
+    }
+
+    /// Age at time `time` (s), s.
+    pub fn age(&self, time: f64) -> f64 {
+        time - self.born_at
+    }
+
+    /// Effective mass of the pair, kg.
+    #[inline]
+    pub fn effective_mass(&self) -> f64 {
+        self.effective_mass
+    }
+
+    /// Effective moment of inertia of the pair, kg m².
+    #[inline]
+    pub fn effective_inertia(&self) -> f64 {
+        self.effective_inertia
+    }
+
+    /// Cross-section A = π r_b², m².
+    #[inline]
+    pub fn area(&self) -> f64 {
+        std::f64::consts::PI * self.radius * self.radius
+    }
+
+    /// Second moment of area I = π r_b⁴ / 4, m⁴.
+    #[inline]
+    pub fn second_moment(&self) -> f64 {
+        0.25 * self.area() * self.radius * self.radius
+    }
+
+    /// Polar moment J = π r_b⁴ / 2, m⁴.
+    #[inline]
+    pub fn polar_moment(&self) -> f64 {
+        2.0 * self.second_moment()
+    }
+
+    /// Changes the bond radius (e.g. by sintering), m.
+    pub fn set_radius(&mut self, radius: f64) -> Result<(), ParamError> {
+        self.radius = check_positive("bond radius", radius, "m")?;
+        Ok(())
+    }
+
+    /// Changes the rest length (e.g. by creep), m.
+    pub fn set_rest_length(&mut self, rest_length: f64) -> Result<(), ParamError> {
+        self.rest_length = check_positive("bond rest length", rest_length, "m")?;
+        Ok(())
+    }
+
+    /// The deformation of this bond in the state `k`.
+    #[inline]
+    pub fn deformation(&self, k: &BondKinematics) -> BondDeformation {
+        let d = k.separation();
+        let length = d.length();
+        let axis = d / length;
+        let e_i = k.i.orientation * self.attachment[0];
+        let e_j = k.j.orientation * self.attachment[1];
+        // relative rotation of j against i, referred to i's rest frame:
+        // q₀ᵢ (qᵢ⁻¹ qⱼ) q₀ⱼ⁻¹ = q₀ᵢ (qᵢ⁻¹ qⱼ q₀ⱼ⁻¹ q₀ᵢ) q₀ᵢ⁻¹; the conjugation by
+        // q₀ᵢ maps the body axis aᵢ onto n₀, so the twist about n₀ is the
+        // twist of the inner product about aᵢ
+        let relative = k.i.orientation.inverse() * k.j.orientation * self.reference_twist;
+        BondDeformation {
+            axis,
+            length,
+            stretch: length - self.rest_length,
+            bend_i: shortest_rotation(axis, e_i),
+            bend_j: shortest_rotation(axis, e_j),
+            twist: twist_angle(relative, self.attachment[0]),
+        }
+    }
+}

@@ -1,0 +1,120 @@
+//! When grains in contact freeze together.
+
+use std::fmt::Debug;
+
+use snow_core::error::{check_non_negative, check_positive};
+use snow_core::{PairKey, ParamError};
+
+/// What a formation rule sees of one touching grain pair.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactState {
+    /// The pair.
+    pub key: PairKey,
+    /// Radii of the two grains, m.
+    pub radii: [f64; 2],
+    /// Centre distance, m.
+    pub distance: f64,
+    /// Overlap r_i + r_j − distance, m.
+    pub overlap: f64,
+    /// How long the pair has been touching without interruption, s.
+    pub duration: f64,
+}
+
+impl ContactState {
+    /// Radius of the circle where the two spheres intersect, m (0 if they
+    /// do not overlap).
+    pub fn contact_radius(&self) -> f64 {
+        let [a, b] = self.radii;
+        let d = self.distance;
+        if self.overlap <= 0.0 || d <= 0.0 {
+            return 0.0;
+        }
+        let x = (d * d + a * a - b * b) / (2.0 * d);
+        (a * a - x * x).max(0.0).sqrt()
+    }
+
+    /// Effective radius r_i r_j / (r_i + r_j), m.
+    pub fn effective_radius(&self) -> f64 {
+        let [a, b] = self.radii;
+        a * b / (a + b)
+    }
+}
+
+/// Decides whether a touching pair freezes into a bond, and how thick the
+/// new bond is.
+///
+/// # How a bonded pair's contact is treated
+/// While a pair is bonded, the bond carries the whole interaction
+/// (compression as well as tension), and the pair's contact law is switched
+/// off, so nothing is counted twice; the contact history is cleared. When
+/// the bond breaks, the contact law takes over from a fresh history.
+pub trait BondFormation: Send + Sync + Debug {
+    /// Name of the rule.
+    fn name(&self) -> &'static str;
+
+    /// Shortest contact duration (s) at which [`BondFormation::bond_radius`]
+    /// can say yes; the engine asks only about pairs that touched at least
+    /// this long.
+    fn min_duration(&self) -> f64;
+
+    /// The radius (m) of the bond that forms now, or `None`.
+    fn bond_radius(&self, contact: &ContactState) -> Option<f64>;
+}
+
+/// `SustainedContact`: a pair that has touched for at least `duration` with
+/// an overlap of at least `min_overlap` × effective radius freezes into a
+/// bond of radius `radius_factor` × the contact radius (the radius of the
+/// circle where the spheres intersect).
+///
+/// # Parameters
+/// | symbol | unit | default |
+/// |---|---|---|
+/// | t_f | s | 1e-4 (refreezing is fast against the loading; scale with the time-scaling factor) |
+/// | δ_min / R* | 1 | 1e-4 |
+/// | r_b / a | 1 | 1 |
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SustainedContact {
+    duration: f64,
+    min_overlap: f64,
+    radius_factor: f64,
+}
+
+impl SustainedContact {
+    /// After `duration` s of contact with overlap ≥ `min_overlap` R*, a bond
+    /// of radius `radius_factor` × contact radius.
+    pub fn new(duration: f64, min_overlap: f64, radius_factor: f64) -> Result<Self, ParamError> {
+        Ok(Self {
+            duration: check_non_negative("bond formation time", duration, "s")?,
+            min_overlap: check_non_negative("bond formation overlap / effective radius", min_overlap, "1")?,
+            radius_factor: check_positive("bond radius / contact radius", radius_factor, "1")?,
+        })
+    }
+}
+
+impl Default for SustainedContact {
+    fn default() -> Self {
+        Self {
+            duration: 1.0e-4,
+            min_overlap: 1.0e-4,
+            radius_factor: 1.0,
+        }
+    }
+}
+
+impl BondFormation for SustainedContact {
+    fn name(&self) -> &'static str {
+        "SustainedContact"
+    }
+
+    fn min_duration(&self) -> f64 {
+        self.duration
+    }
+
+    fn bond_radius(&self, c: &ContactState) -> Option<f64> {
+        if c.duration < self.duration || c.overlap < self.min_overlap * c.effective_radius() {
+            return None;
+        }
+        let r = self.radius_factor * c.contact_radius();
+        (r > 0.0).then_some(r)
+    }
+}

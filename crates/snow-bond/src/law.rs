@@ -1,0 +1,150 @@
+//! The plugin trait for bond laws and what a law returns.
+
+use std::fmt::Debug;
+
+use glam::DVec3;
+use snow_core::{HistoryField, StepContext};
+
+use crate::bond::Bond;
+use crate::kinematics::BondKinematics;
+
+/// The load a bond carries, as magnitudes in the bond frame.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct BondLoad {
+    /// Axial force F_n, N (tension positive).
+    pub axial: f64,
+    /// Shear force |F_s|, N.
+    pub shear: f64,
+    /// Bending moment |M_b|, N m: the larger of the two end moments (the
+    /// bending moment of a beam varies linearly between its ends).
+    pub bending: f64,
+    /// Twisting moment |M_t|, N m.
+    pub twisting: f64,
+}
+
+impl BondLoad {
+    /// Peak rim stresses of a circular neck of radius `radius` (m):
+    /// σ_max = F_n/A + |M_b| r_b/I (tension positive) and
+    /// τ_max = |F_s|/A + |M_t| r_b/J.
+    #[inline]
+    pub fn stress(&self, radius: f64) -> BondStress {
+        let area = std::f64::consts::PI * radius * radius;
+        let i = 0.25 * area * radius * radius;
+        BondStress {
+            tensile: self.axial / area + self.bending * radius / i,
+            shear: self.shear / area + self.twisting * radius / (2.0 * i),
+        }
+    }
+}
+
+/// Peak stresses at the rim of a bond, Pa.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct BondStress {
+    /// σ_max = F_n/A + |M_b| r_b/I, Pa (tension positive; negative when the
+    /// whole section is in compression).
+    pub tensile: f64,
+    /// τ_max = |F_s|/A + |M_t| r_b/J, Pa.
+    pub shear: f64,
+}
+
+/// What a bond law returns for one bond. Forces and moments act on the
+/// grains and balance exactly: F_i = −F_j and
+/// M_i + M_j + (x_j − x_i) × F_j = 0.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct BondForce {
+    /// Force on grain j, N (grain i receives −force).
+    pub force: DVec3,
+    /// Moment on grain i, N m.
+    pub torque_i: DVec3,
+    /// Moment on grain j, N m.
+    pub torque_j: DVec3,
+    /// Elastic energy stored in the bond, J.
+    pub energy: f64,
+    /// The load in the bond frame (for stresses and rupture).
+    pub load: BondLoad,
+}
+
+/// Stiffness a grain feels from one bond, for the critical time step.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct BondStiffness {
+    /// Largest translational stiffness, N/m.
+    pub translational: f64,
+    /// Largest rotational stiffness, N m/rad.
+    pub rotational: f64,
+}
+
+/// A bond law: force and moments of an ice neck from the kinematics of its
+/// two grains.
+///
+/// A law declares its per-bond history ([`BondLaw::history_fields`]); the
+/// bond store keeps one slice of that length per bond, zeroed at bonding.
+/// [`BondLaw::force`] is the law; [`BondLaw::force_batch`] is what the
+/// engine calls once per chunk of bonds, and built-in laws override it with
+/// a tight loop over the same kernel. A law must return balanced loads
+/// (see [`BondForce`]); [`crate::testing::check_bond_law`] (feature
+/// `testing`) checks that and the other invariants for any law.
+pub trait BondLaw: Send + Sync + Debug {
+    /// Name of the law, e.g. `"BeamBond"`.
+    fn name(&self) -> &'static str;
+
+    /// Per-bond history, with units.
+    fn history_fields(&self) -> &'static [HistoryField] {
+        &[]
+    }
+
+    /// Number of history values per bond.
+    fn history_len(&self) -> usize {
+        self.history_fields().len()
+    }
+
+    /// Stiffness the bond presents to either grain, for the critical time
+    /// step.
+    fn stiffness(&self, bond: &Bond) -> BondStiffness;
+
+    /// Force and moments of one bond; may update its history slice.
+    fn force(&self, bond: &Bond, kinematics: &BondKinematics, history: &mut [f64], ctx: &StepContext) -> BondForce;
+
+    /// Forces of a chunk of bonds: `history` holds `history_len()` values
+    /// per bond, back to back; `out` has one entry per bond.
+    fn force_batch(
+        &self,
+        bonds: &[Bond],
+        kinematics: &[BondKinematics],
+        history: &mut [f64],
+        ctx: &StepContext,
+        out: &mut [BondForce],
+    ) {
+        let w = self.history_len();
+        for (k, ((b, kin), o)) in bonds.iter().zip(kinematics).zip(out.iter_mut()).enumerate() {
+            *o = self.force(b, kin, &mut history[k * w..(k + 1) * w], ctx);
+        }
+    }
+}
+
+/// Balances a set of bond-frame loads into forces and moments on the two
+/// grains, exactly.
+///
+/// Given the axial force `tension` (N, tension positive), the bending
+/// moments `bend_moment_i`, `bend_moment_j` that the bond exerts on each
+/// grain (N m, ⊥ `axis`), the twisting moment `twist_moment` on grain j
+/// about `axis` (N m; grain i receives the opposite) and the centre
+/// distance `length` (m), returns the force on j and the moments on i and
+/// j. The shear force is the one that balances the bending moments over
+/// the current arm, F_s = (W × n)/ℓ with W = −(M_bi + M_bj), so that
+/// M_i + M_j + ℓ n × F_j = 0 holds to round-off.
+#[inline]
+pub fn balanced(
+    axis: DVec3,
+    length: f64,
+    tension: f64,
+    bend_moment_i: DVec3,
+    bend_moment_j: DVec3,
+    twist_moment: f64,
+) -> (DVec3, DVec3, DVec3) {
+    // ℓ n × F_s = −(M_bi + M_bj) with F_s ⊥ n
+    let w = -(bend_moment_i + bend_moment_j);
+    let shear = w.cross(axis) / length;
+    let force = -tension * axis + shear;
+    let t = twist_moment * axis;
+    (force, bend_moment_i - t, bend_moment_j + t)
+}

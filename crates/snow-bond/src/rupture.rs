@@ -1,0 +1,204 @@
+//! When a bond breaks.
+
+use std::fmt::Debug;
+
+use snow_core::error::{check_open, check_positive};
+use snow_core::{PairKey, ParamError, ParticleTag};
+
+use crate::bond::Bond;
+use crate::law::{BondLoad, BondStress};
+
+/// How a bond failed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum RuptureMode {
+    /// The tensile criterion alone was exceeded.
+    Tension,
+    /// The shear criterion alone was exceeded.
+    Shear,
+    /// Both at once.
+    Mixed,
+}
+
+impl RuptureMode {
+    /// The mode from which criteria were exceeded (None if neither).
+    pub fn from_flags(tension: bool, shear: bool) -> Option<Self> {
+        match (tension, shear) {
+            (true, true) => Some(Self::Mixed),
+            (true, false) => Some(Self::Tension),
+            (false, true) => Some(Self::Shear),
+            (false, false) => None,
+        }
+    }
+
+    /// Lower-case name, `"tension"`, `"shear"` or `"mixed"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Tension => "tension",
+            Self::Shear => "shear",
+            Self::Mixed => "mixed",
+        }
+    }
+}
+
+/// A bond that broke.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RuptureEvent {
+    /// Time of rupture, s.
+    pub time: f64,
+    /// The bond's pair key.
+    pub key: PairKey,
+    /// Tags of its grains (lower first).
+    pub grains: [ParticleTag; 2],
+    /// How it failed.
+    pub mode: RuptureMode,
+    /// Peak stresses when it failed.
+    pub stress: BondStress,
+    /// Load when it failed.
+    pub load: BondLoad,
+}
+
+/// Decides whether a bond breaks under its current load.
+pub trait RuptureCriterion: Send + Sync + Debug {
+    /// Name of the criterion.
+    fn name(&self) -> &'static str;
+
+    /// The failure mode if `bond` breaks under `load` (with the peak rim
+    /// stresses `stress`), otherwise `None`.
+    fn check(&self, bond: &Bond, load: &BondLoad, stress: &BondStress) -> Option<RuptureMode>;
+}
+
+/// Ice tensile strength σ_t(T) = 0.996 + 0.0459 (273.15 − T) MPa
+/// (Johnson & Hopkins 2005, as used in snow DEM; PHYSICS.md §9), Pa, for
+/// T in K (valid below 273.15 K).
+pub fn ice_tensile_strength(temperature_k: f64) -> f64 {
+    (0.996 + 0.0459 * (273.15 - temperature_k)) * 1.0e6
+}
+
+/// `MaxStress`: a bond breaks when its peak tensile stress reaches σ_t or
+/// its peak shear stress reaches τ_c.
+///
+/// # Model
+/// σ_max = F_n/A + |M_b| r_b/I ≥ σ_t (tension) or
+/// τ_max = |F_s|/A + |M_t| r_b/J ≥ τ_c (shear).
+///
+/// # Parameters
+/// | symbol | unit | ice |
+/// |---|---|---|
+/// | σ_t | Pa | 1.1 MPa (sintered necks, Bahaloo et al. 2022) |
+/// | τ_c | Pa | 1.1 MPa (one threshold for both is common practice) |
+///
+/// # References
+/// Potyondy & Cundall, Int. J. Rock Mech. Min. Sci. 41 (2004) 1329;
+/// Bahaloo et al., J. Appl. Phys. (2022), doi 10.1063/5.0073824.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MaxStress {
+    tensile_strength: f64,
+    shear_strength: f64,
+}
+
+impl MaxStress {
+    /// Strengths in tension `tensile_strength` and shear `shear_strength`, Pa.
+    pub fn new(tensile_strength: f64, shear_strength: f64) -> Result<Self, ParamError> {
+        Ok(Self {
+            tensile_strength: check_positive("bond tensile strength", tensile_strength, "Pa")?,
+            shear_strength: check_positive("bond shear strength", shear_strength, "Pa")?,
+        })
+    }
+
+    /// Sintered ice necks: σ_t = τ_c = 1.1 MPa.
+    pub fn ice() -> Self {
+        Self {
+            tensile_strength: 1.1e6,
+            shear_strength: 1.1e6,
+        }
+    }
+
+    /// Tensile strength σ_t, Pa.
+    pub fn tensile_strength(&self) -> f64 {
+        self.tensile_strength
+    }
+
+    /// Shear strength τ_c, Pa.
+    pub fn shear_strength(&self) -> f64 {
+        self.shear_strength
+    }
+}
+
+impl RuptureCriterion for MaxStress {
+    fn name(&self) -> &'static str {
+        "MaxStress"
+    }
+
+    fn check(&self, _bond: &Bond, _load: &BondLoad, stress: &BondStress) -> Option<RuptureMode> {
+        RuptureMode::from_flags(
+            stress.tensile >= self.tensile_strength,
+            stress.shear >= self.shear_strength,
+        )
+    }
+}
+
+/// `MohrCoulomb`: shear strength that grows with compression, with a
+/// tension cut-off.
+///
+/// # Model
+/// With the mean normal stress σ_n = F_n/A (tension positive), the bond
+/// breaks in shear when τ_max ≥ c − σ_n tan φ and in tension when
+/// σ_max ≥ σ_t.
+///
+/// # Parameters
+/// | symbol | unit | ice (typical) |
+/// |---|---|---|
+/// | c | Pa | 1.1 MPa |
+/// | φ | rad | 0.5 (friction coefficient ≈ 0.55) |
+/// | σ_t | Pa | 1.1 MPa |
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MohrCoulomb {
+    cohesion: f64,
+    friction_angle: f64,
+    tensile_strength: f64,
+}
+
+impl MohrCoulomb {
+    /// Cohesion `cohesion` (Pa), friction angle `friction_angle` (rad, in
+    /// (0, π/2)) and tension cut-off `tensile_strength` (Pa).
+    pub fn new(cohesion: f64, friction_angle: f64, tensile_strength: f64) -> Result<Self, ParamError> {
+        Ok(Self {
+            cohesion: check_positive("Mohr-Coulomb cohesion", cohesion, "Pa")?,
+            friction_angle: check_open(
+                "Mohr-Coulomb friction angle",
+                friction_angle,
+                0.0,
+                std::f64::consts::FRAC_PI_2,
+                "rad",
+                "(0, pi/2)",
+            )?,
+            tensile_strength: check_positive("Mohr-Coulomb tensile strength", tensile_strength, "Pa")?,
+        })
+    }
+}
+
+impl RuptureCriterion for MohrCoulomb {
+    fn name(&self) -> &'static str {
+        "MohrCoulomb"
+    }
+
+    fn check(&self, bond: &Bond, load: &BondLoad, stress: &BondStress) -> Option<RuptureMode> {
+        let normal = load.axial / bond.area();
+        let limit = (self.cohesion - normal * self.friction_angle.tan()).max(0.0);
+        RuptureMode::from_flags(stress.tensile >= self.tensile_strength, stress.shear >= limit)
+    }
+}
+
+/// Bonds that never break.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Unbreakable;
+
+impl RuptureCriterion for Unbreakable {
+    fn name(&self) -> &'static str {
+        "Unbreakable"
+    }
+
+    fn check(&self, _bond: &Bond, _load: &BondLoad, _stress: &BondStress) -> Option<RuptureMode> {
+        None
+    }
+}

@@ -1,0 +1,110 @@
+//! Bond store bookkeeping, rupture criteria and the formation rule.
+
+use glam::{DQuat, DVec3};
+use snow_bond::{
+    Bond, BondEnd, BondFormation, BondKinematics, BondLoad, BondStore, ContactState, MaxStress, MohrCoulomb,
+    RuptureCriterion, RuptureEvent, RuptureMode, SustainedContact,
+};
+use snow_core::{PairKey, ParticleTag};
+
+fn bond(x: f64) -> Bond {
+    let k = BondKinematics {
+        i: BondEnd::at_rest(DVec3::ZERO, DQuat::IDENTITY),
+        j: BondEnd::at_rest(DVec3::new(x, 0.0, 0.0), DQuat::IDENTITY),
+    };
+    Bond::at_rest(&k, 1e-4, 0.0, 1.0, 1.0).expect("valid")
+}
+
+fn key(a: u32, b: u32) -> PairKey {
+    PairKey::of_tags(ParticleTag(a), ParticleTag(b))
+}
+
+#[test]
+fn store_keeps_key_order_history_and_survives_reordering() {
+    let mut s = BondStore::new(1);
+    assert!(s.insert(key(3, 4), [3, 4], bond(1.0)));
+    assert!(s.insert(key(0, 1), [0, 1], bond(2.0)));
+    assert!(!s.insert(key(1, 0), [1, 0], bond(3.0)), "a pair is bonded once");
+    assert_eq!(s.extend([(key(1, 2), [1, 2], bond(4.0)), (key(0, 1), [0, 1], bond(5.0))]), 1);
+    assert_eq!(s.keys(), &[key(0, 1), key(1, 2), key(3, 4)]);
+    assert_eq!(s.bonds()[0].rest_length(), 2.0, "the existing bond wins over a duplicate");
+    // grains reversed: tag t now at index 4 - t
+    s.remap(|t| Some(4 - t.0 as usize));
+    assert_eq!(s.ends(), &[[4, 3], [3, 2], [1, 0]]);
+    let event = RuptureEvent {
+        time: 1.0,
+        key: key(1, 2),
+        grains: [ParticleTag(1), ParticleTag(2)],
+        mode: RuptureMode::Tension,
+        stress: Default::default(),
+        load: Default::default(),
+    };
+    s.remove(&[(1, event)]);
+    assert_eq!(s.keys(), &[key(0, 1), key(3, 4)]);
+    assert_eq!(s.history().len(), 2);
+    assert_eq!(s.ruptures(), &[event]);
+    assert_eq!(s.find(key(3, 4)), Some(1));
+}
+
+#[test]
+fn max_stress_names_the_mode() {
+    let c = MaxStress::new(1e6, 2e6).expect("valid");
+    let b = bond(1e-3);
+    let stress = |axial: f64, twisting: f64| BondLoad {
+        axial,
+        twisting,
+        ..Default::default()
+    };
+    let a = b.area();
+    let j = b.polar_moment();
+    let check = |l: BondLoad| c.check(&b, &l, &l.stress(b.radius()));
+    assert_eq!(check(stress(0.99e6 * a, 0.0)), None);
+    assert_eq!(check(stress(1.0e6 * a, 0.0)), Some(RuptureMode::Tension));
+    assert_eq!(check(stress(-5e6 * a, 0.0)), None, "compression does not break it");
+    assert_eq!(check(stress(0.0, 2e6 * j / b.radius())), Some(RuptureMode::Shear));
+    assert_eq!(check(stress(1e6 * a, 2e6 * j / b.radius())), Some(RuptureMode::Mixed));
+    assert!(MaxStress::new(0.0, 1.0).is_err());
+}
+
+#[test]
+fn mohr_coulomb_strengthens_under_compression() {
+    let c = MohrCoulomb::new(1e6, 0.5, 1e6).expect("valid");
+    let b = bond(1e-3);
+    let a = b.area();
+    let shear = |axial: f64| BondLoad {
+        axial,
+        shear: 1.2e6 * a,
+        ..Default::default()
+    };
+    let check = |l: BondLoad| c.check(&b, &l, &l.stress(b.radius()));
+    assert_eq!(check(shear(0.0)), Some(RuptureMode::Shear));
+    assert_eq!(check(shear(-1e6 * a)), None, "c + 1 MPa tan 0.5 = 1.55 MPa > 1.2 MPa");
+    assert!(MohrCoulomb::new(1e6, 2.0, 1e6).is_err());
+}
+
+#[test]
+fn sustained_contact_bonds_after_its_time_with_the_contact_radius() {
+    let rule = SustainedContact::new(1e-3, 1e-4, 1.0).expect("valid");
+    let r = 1e-3;
+    let overlap = 1e-5;
+    let c = ContactState {
+        key: key(0, 1),
+        radii: [r, r],
+        distance: 2.0 * r - overlap,
+        overlap,
+        duration: 0.9e-3,
+    };
+    assert_eq!(rule.bond_radius(&c), None);
+    let c = ContactState { duration: 1.1e-3, ..c };
+    // equal spheres: a² = r² − (d/2)²
+    let a = (r * r - (r - 0.5 * overlap).powi(2)).sqrt();
+    let got = rule.bond_radius(&c).expect("bonds");
+    assert!((got - a).abs() < 1e-12 * a);
+    let shallow = ContactState {
+        overlap: 1e-9,
+        distance: 2.0 * r - 1e-9,
+        ..c
+    };
+    assert_eq!(rule.bond_radius(&shallow), None);
+    assert!(SustainedContact::new(-1.0, 0.0, 1.0).is_err());
+}
