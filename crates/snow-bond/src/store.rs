@@ -5,6 +5,20 @@ use snow_core::{PairKey, ParticleTag};
 use crate::bond::Bond;
 use crate::rupture::RuptureEvent;
 
+/// The columns of a [`BondStore`] a force pass reads, with the history it
+/// writes.
+#[derive(Debug)]
+pub struct BondColumns<'a> {
+    /// Pair keys, ascending.
+    pub keys: &'a [PairKey],
+    /// Dense indices of grain i and j of each bond.
+    pub ends: &'a [[u32; 2]],
+    /// Rest state of each bond.
+    pub bonds: &'a [Bond],
+    /// History, `width` values per bond.
+    pub history: &'a mut [f64],
+}
+
 /// The bonds of a scene: keys (sorted), the dense indices of both grains,
 /// each bond's rest state, the bond law's history columns, and the log of
 /// ruptures.
@@ -76,9 +90,14 @@ impl BondStore {
         &self.history[k * self.width..(k + 1) * self.width]
     }
 
-    /// Disjoint borrows for a force pass: ends, bonds and history.
-    pub fn split_mut(&mut self) -> (&[PairKey], &[[u32; 2]], &[Bond], &mut [f64]) {
-        (&self.keys, &self.ends, &self.bonds, &mut self.history)
+    /// Disjoint borrows for a force pass.
+    pub fn columns_mut(&mut self) -> BondColumns<'_> {
+        BondColumns {
+            keys: &self.keys,
+            ends: &self.ends,
+            bonds: &self.bonds,
+            history: &mut self.history,
+        }
     }
 
     /// Index of the bond with `key` (binary search).
