@@ -3,11 +3,13 @@
 use std::sync::Arc;
 
 use glam::DVec3;
+use snow_bond::BondModel;
 use snow_contact::{ContactModel, StiffnessQuery};
-use snow_core::error::{check_finite_vec, check_positive};
-use snow_core::{Domain, MaterialTable, MotionKind, NeighbourGrid, Particles, Wall};
+use snow_core::error::{check_finite_vec, check_half_open, check_positive};
+use snow_core::{Domain, MaterialTable, MotionKind, NeighbourGrid, ParamError, ParticleTag, Particles, Wall};
 use snow_integrate::{CriticalTimeStep, Integrator, LocalDamping, StabilityMonitor, VelocityVerlet};
 
+use crate::bonds::{BondEngine, BondStats};
 use crate::engine::{ContactEngine, ForceStats};
 use crate::error::SetupError;
 use crate::simulation::Simulation;
@@ -82,6 +84,41 @@ pub struct SimulationBuilder {
     domain: Option<Domain>,
     max_overlap: f64,
     reorder: bool,
+    bond_model: Option<BondModel>,
+    bond_requests: Vec<BondRequest>,
+}
+
+/// Bonds to make when the simulation is built.
+#[derive(Debug, Clone)]
+enum BondRequest {
+    Touching { gap_factor: f64, radius_ratio: f64 },
+    Pairs(Vec<(ParticleTag, ParticleTag, f64)>),
+}
+
+/// Every pair of grains (tags) closer than `gap_factor` (r_i + r_j), with
+/// a neck of `radius_ratio` × the smaller radius.
+fn touching_pairs(
+    p: &Particles,
+    gap_factor: f64,
+    radius_ratio: f64,
+) -> Result<Vec<(ParticleTag, ParticleTag, f64)>, ParamError> {
+    check_half_open("bonding distance / (r_i + r_j)", gap_factor, 0.0, 2.0, "1", "(0, 2]")?;
+    check_half_open("bond radius / grain radius", radius_ratio, 0.0, 1.0, "1", "(0, 1]")?;
+    let r_max = p.max_radius();
+    let skin = ((gap_factor - 1.0) * 2.0 * r_max).max(1e-9 * r_max);
+    let mut grid = NeighbourGrid::new(skin)?;
+    grid.build(&p.position, p.radius());
+    let mut candidates = Vec::new();
+    grid.candidate_pairs(&p.position, p.radius(), &mut candidates);
+    let (r, x, tags) = (p.radius(), &p.position, p.tag());
+    Ok(candidates
+        .into_iter()
+        .filter_map(|[i, j]| {
+            let (i, j) = (i as usize, j as usize);
+            let reach = gap_factor * (r[i] + r[j]);
+            ((x[j] - x[i]).length_squared() < reach * reach).then(|| (tags[i], tags[j], radius_ratio * r[i].min(r[j])))
+        })
+        .collect())
 }
 
 impl SimulationBuilder {
@@ -103,7 +140,32 @@ impl SimulationBuilder {
             domain: None,
             max_overlap: 0.02,
             reorder: true,
+            bond_model: None,
+            bond_requests: Vec::new(),
         }
+    }
+
+    /// The bond model: how bonds deform, break and form.
+    pub fn bonds(mut self, model: BondModel) -> Self {
+        self.bond_model = Some(model);
+        self
+    }
+
+    /// At build, bonds every pair of grains closer than `gap_factor`
+    /// (r_i + r_j) (in (0, 2]) with a neck of radius `radius_ratio` × the
+    /// smaller grain radius (in (0, 1]); each bond at rest.
+    pub fn bond_touching(mut self, gap_factor: f64, radius_ratio: f64) -> Self {
+        self.bond_requests.push(BondRequest::Touching {
+            gap_factor,
+            radius_ratio,
+        });
+        self
+    }
+
+    /// At build, bonds these pairs (grain tags, neck radius in m), each at rest.
+    pub fn bond_pairs(mut self, pairs: impl IntoIterator<Item = (ParticleTag, ParticleTag, f64)>) -> Self {
+        self.bond_requests.push(BondRequest::Pairs(pairs.into_iter().collect()));
+        self
     }
 
     /// Adds a wall.
@@ -206,7 +268,31 @@ impl SimulationBuilder {
         }
         self.model.prepare(&self.materials)?;
 
-        let critical = self.critical_time_step();
+        let mut bonds = match self.bond_model.take() {
+            Some(model) => Some(BondEngine::new(model)),
+            None if !self.bond_requests.is_empty() => {
+                return Err(SetupError::Missing("a bond model (SimulationBuilder::bonds) to make bonds with"))
+            }
+            None => None,
+        };
+        if let Some(engine) = &mut bonds {
+            for request in std::mem::take(&mut self.bond_requests) {
+                let pairs = match request {
+                    BondRequest::Touching {
+                        gap_factor,
+                        radius_ratio,
+                    } => touching_pairs(&self.particles, gap_factor, radius_ratio)?,
+                    BondRequest::Pairs(p) => p,
+                };
+                engine.bond_all(&self.particles, &pairs, 0.0)?;
+            }
+        }
+        let mut critical = self.critical_time_step();
+        if let Some(engine) = &bonds {
+            let (translational, rotational) = engine.critical_time_step(&self.particles);
+            critical.translational = critical.translational.min(translational);
+            critical.rotational = critical.rotational.min(rotational);
+        }
         let dt = match self.time_step {
             TimeStep::Fixed(dt) => {
                 check_positive("time step", dt, "s")?;
@@ -251,7 +337,8 @@ impl SimulationBuilder {
             )),
             None => None,
         };
-        let engine = ContactEngine::new(&self.model);
+        let track_age = bonds.as_ref().is_some_and(|b| b.model().formation().is_some());
+        let engine = ContactEngine::new(&self.model, track_age);
         let nwalls = self.walls.len();
         let wall_reference = self.walls.iter().map(|w| w.point()).collect();
         let mut sim = Simulation {
@@ -280,6 +367,10 @@ impl SimulationBuilder {
             reorder: self.reorder,
             rebuilds: 0,
             lost_history: 0,
+            bonds,
+            bond_stats: BondStats::default(),
+            loads: Vec::new(),
+            sustained: Vec::new(),
         };
         sim.refresh();
         sim.initial_energy = sim.energies().mechanical();

@@ -19,6 +19,7 @@
 
 use glam::DVec3;
 use rayon::prelude::*;
+use snow_bond::ContactState;
 use snow_contact::{Body, ContactGeometry, ContactModel, ContactScratch, PairForce};
 use snow_core::{
     KinematicsMut, MaterialTable, MergeReport, MotionKind, NeighbourGrid, PairKey, PairStore, Particles, StepContext,
@@ -82,12 +83,14 @@ struct ChunkScratch {
 }
 
 /// History layout of one pair: the normal law's values, then the
-/// tangential law's, padded to at least one value.
+/// tangential law's, then (if bonds may form) the time in contact, padded
+/// to at least one value.
 #[derive(Debug, Clone, Copy)]
 struct Layout {
     width: usize,
     normal: usize,
     tangential: usize,
+    age: Option<usize>,
 }
 
 /// Computes one chunk of `n` candidates whose history rows are `history`.
@@ -109,6 +112,7 @@ fn process_chunk(
         width,
         normal: wn,
         tangential: wt,
+        age,
     } = layout;
     scratch.geometry.resize(CHUNK, ContactGeometry::default());
     scratch.local.resize(CHUNK, 0);
@@ -130,6 +134,9 @@ fn process_chunk(
                     .zip(&row[wn..wn + wt])
                 {
                     *d = *s;
+                }
+                if let Some(a) = age {
+                    row[a] += ctx.dt;
                 }
                 m += 1;
             }
@@ -244,15 +251,20 @@ pub(crate) struct ContactEngine {
     walls: PairStore,
     wall_material: Vec<u32>,
     layout: Layout,
+    /// Per pair: true while the pair is bonded (its contact law is off).
+    bonded: Vec<bool>,
     partitions: Vec<Partition>,
     wall_scratch: ChunkScratch,
     candidates: Vec<[u32; 2]>,
 }
 
 impl ContactEngine {
-    pub(crate) fn new(model: &ContactModel) -> Self {
+    /// Buffers for `model`; `track_age` keeps each pair's time in contact
+    /// (for bond formation).
+    pub(crate) fn new(model: &ContactModel, track_age: bool) -> Self {
         let (wn, wt) = (model.normal_history_len(), model.tangential_history_len());
-        let width = (wn + wt).max(1);
+        let age = track_age.then_some(wn + wt);
+        let width = (wn + wt + usize::from(track_age)).max(1);
         Self {
             pairs: PairStore::new(width),
             pair_material: Vec::new(),
@@ -262,7 +274,9 @@ impl ContactEngine {
                 width,
                 normal: wn,
                 tangential: wt,
+                age,
             },
+            bonded: Vec::new(),
             partitions: Vec::new(),
             wall_scratch: ChunkScratch::default(),
             candidates: Vec::new(),
@@ -277,6 +291,46 @@ impl ContactEngine {
     /// Grain–wall candidate pairs (first = grain index, second = wall index).
     pub(crate) fn walls(&self) -> &PairStore {
         &self.walls
+    }
+
+    /// Switches the contact law off for the pairs whose keys are in
+    /// `bonds` (ascending) and on for all others; bonded pairs lose their
+    /// contact history.
+    pub(crate) fn set_bonded(&mut self, bonds: &[PairKey]) {
+        let w = self.layout.width;
+        let (keys, _, _, history) = self.pairs.split_mut();
+        self.bonded.clear();
+        self.bonded.extend(keys.iter().map(|k| bonds.binary_search(k).is_ok()));
+        for (row, _) in history.chunks_mut(w).zip(&self.bonded).filter(|(_, &b)| b) {
+            row.fill(0.0);
+        }
+    }
+
+    /// The touching, unbonded grain pairs that have been in contact for at
+    /// least `min_duration` s (empty unless contact ages are kept).
+    pub(crate) fn sustained_contacts(&self, p: &Particles, min_duration: f64, out: &mut Vec<ContactState>) {
+        out.clear();
+        let Some(age) = self.layout.age else {
+            return;
+        };
+        let w = self.layout.width;
+        let rows = self.pairs.history().chunks(w);
+        for (k, row) in rows.enumerate() {
+            let duration = row[age];
+            if duration <= 0.0 || duration < min_duration || self.bonded[k] {
+                continue;
+            }
+            let (i, j) = (self.pairs.first()[k] as usize, self.pairs.second()[k] as usize);
+            let (ri, rj) = (p.radius()[i], p.radius()[j]);
+            let distance = (p.position[j] - p.position[i]).length();
+            out.push(ContactState {
+                key: self.pairs.keys()[k],
+                radii: [ri, rj],
+                distance,
+                overlap: ri + rj - distance,
+                duration,
+            });
+        }
     }
 
     /// Refreshes the candidate lists from a freshly built grid, keeping the
@@ -325,6 +379,8 @@ impl ContactEngine {
         let keyed_pairs: Vec<(PairKey, u32, u32)> = keyed.iter().map(|&(_, k, a, b)| (k, a, b)).collect();
         let report = self.pairs.merge(&keyed_pairs);
         debug_assert_eq!(self.pairs.len(), keyed_pairs.len());
+        self.bonded.clear();
+        self.bonded.resize(self.pairs.len(), false);
         self.partitions.resize_with(parts, Partition::default);
         for (p, part) in self.partitions.iter_mut().enumerate() {
             part.grains = bounds[p]..bounds[p + 1];
@@ -392,6 +448,7 @@ impl ContactEngine {
         let chunk_rows = CHUNK * layout.width;
         let (_, first, second, history) = self.pairs.split_mut();
         let material = &self.pair_material;
+        let bonded = &self.bonded;
 
         // split grains and pair history into the partitions' disjoint pieces
         let mut tasks = Vec::with_capacity(self.partitions.len());
@@ -429,7 +486,13 @@ impl ContactEngine {
                     layout,
                     n,
                     h,
-                    |k| bodies.pair(first[base + k], second[base + k], material[base + k]),
+                    |k| {
+                        if bonded[base + k] {
+                            None
+                        } else {
+                            bodies.pair(first[base + k], second[base + k], material[base + k])
+                        }
+                    },
                     scratch,
                     |k, pf| {
                         let (i, j) = (first[base + k], second[base + k]);

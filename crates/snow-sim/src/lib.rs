@@ -3,10 +3,12 @@
 //! The [`Simulation`] that composes grains, walls, a contact model and an
 //! integrator, built and validated by [`SimulationBuilder`]; its step loop,
 //! contact bookkeeping with history carried across neighbour rebuilds,
+//! bonds (forces, rupture, formation) from a [`snow_bond::BondModel`],
 //! deterministic parallel force computation, energy bookkeeping
 //! ([`EnergyReport`]) and output ([`output`]: CSV and VTK). Scene helpers
 //! live in [`scene`].
 
+mod bonds;
 mod builder;
 mod energy;
 mod engine;
@@ -15,8 +17,9 @@ pub mod output;
 pub mod scene;
 mod simulation;
 
+pub use bonds::{BondStats, BOND_CHUNK};
 pub use builder::{SimulationBuilder, TimeStep};
 pub use energy::EnergyReport;
 pub use engine::{ForceStats, CHUNK};
 pub use error::{RunError, SetupError};
-pub use simulation::Simulation;
+pub use simulation::{PointLoad, Simulation};

@@ -3,12 +3,15 @@
 use std::sync::Arc;
 
 use glam::DVec3;
+use snow_bond::{BondModel, BondStore, BondStress, ContactState, RuptureEvent};
 use snow_contact::ContactModel;
 use snow_core::{
-    Domain, MaterialTable, MergeReport, MotionKind, NeighbourGrid, PairStore, Particles, StepContext, Wall,
+    Domain, MaterialTable, MergeReport, MotionKind, NeighbourGrid, PairStore, ParamError, ParticleTag, Particles,
+    StepContext, Wall,
 };
 use snow_integrate::{InstabilityError, Integrator, LocalDamping, StabilityMonitor};
 
+use crate::bonds::{BondEngine, BondStats};
 use crate::energy::EnergyReport;
 use crate::engine::{ContactEngine, ForceStats};
 use crate::error::RunError;
@@ -20,9 +23,12 @@ use crate::error::RunError;
 /// 1. integrator, first half (kick, drift, orientation); walls move;
 /// 2. neighbour grid rebuilt if a grain or wall moved more than half the
 ///    skin (grains reordered in cell order, pair history carried over by key);
-/// 3. external loads (gravity) and contact forces;
-/// 4. optional local damping; integrator, second half;
-/// 5. stability monitor, wall work and energy bookkeeping.
+/// 3. external loads (gravity, point loads), contact forces of the unbonded
+///    pairs, bond forces;
+/// 4. lifecycle: broken bonds removed (their pairs fall back to the contact
+///    law), new bonds formed from sustained contacts;
+/// 5. optional local damping; integrator, second half;
+/// 6. stability monitor, wall work and energy bookkeeping.
 #[derive(Debug)]
 pub struct Simulation {
     pub(crate) particles: Particles,
@@ -50,6 +56,21 @@ pub struct Simulation {
     pub(crate) reorder: bool,
     pub(crate) rebuilds: u64,
     pub(crate) lost_history: usize,
+    pub(crate) bonds: Option<BondEngine>,
+    pub(crate) bond_stats: BondStats,
+    pub(crate) loads: Vec<PointLoad>,
+    pub(crate) sustained: Vec<ContactState>,
+}
+
+/// A constant external force and moment on one grain.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointLoad {
+    /// The grain.
+    pub grain: ParticleTag,
+    /// Force, N.
+    pub force: DVec3,
+    /// Moment, N m.
+    pub torque: DVec3,
 }
 
 impl Simulation {
@@ -150,12 +171,79 @@ impl Simulation {
         }
     }
 
+    /// The bonds, if the simulation has a bond model.
+    pub fn bonds(&self) -> Option<&BondStore> {
+        self.bonds.as_ref().map(|b| b.store())
+    }
+
+    /// The bond model, if any.
+    pub fn bond_model(&self) -> Option<&BondModel> {
+        self.bonds.as_ref().map(|b| b.model())
+    }
+
+    /// Peak rim stresses of each bond in the last force pass, in the order
+    /// of [`Simulation::bonds`], Pa.
+    pub fn bond_stresses(&self) -> &[BondStress] {
+        self.bonds.as_ref().map_or(&[], |b| b.stresses())
+    }
+
+    /// Statistics of the last bond pass.
+    pub fn bond_stats(&self) -> &BondStats {
+        &self.bond_stats
+    }
+
+    /// Every bond rupture so far, in order.
+    pub fn ruptures(&self) -> &[RuptureEvent] {
+        self.bonds.as_ref().map_or(&[], |b| b.store().ruptures())
+    }
+
+    /// Bonds formed from sustained contacts during the run so far.
+    pub fn bonds_formed(&self) -> usize {
+        self.bonds.as_ref().map_or(0, |b| b.formed())
+    }
+
+    /// Bonds the grains `a` and `b` (tags) with a neck of radius `radius`
+    /// (m), at rest in their current state. Returns false if they were
+    /// bonded already.
+    pub fn bond(&mut self, a: ParticleTag, b: ParticleTag, radius: f64) -> Result<bool, ParamError> {
+        let Some(engine) = self.bonds.as_mut() else {
+            return Err(ParamError::Inconsistent(
+                "this simulation has no bond model; give one to the builder (SimulationBuilder::bonds)".into(),
+            ));
+        };
+        let added = engine.bond(&self.particles, a, b, radius, self.time)?;
+        self.engine.set_bonded(engine.store().keys());
+        Ok(added)
+    }
+
+    /// Applies a constant force `force` (N) and moment `torque` (N m) to
+    /// grain `grain` from now on, replacing any load it had.
+    pub fn set_load(&mut self, grain: ParticleTag, force: DVec3, torque: DVec3) -> Result<(), ParamError> {
+        if self.particles.index_of(grain).is_none() {
+            return Err(ParamError::BadIndex {
+                field: "grain tag of a point load",
+                value: grain.0 as usize,
+                valid: format!("0..{}", self.particles.len()),
+            });
+        }
+        snow_core::error::check_finite_vec("point load force", force)?;
+        snow_core::error::check_finite_vec("point load moment", torque)?;
+        self.loads.retain(|l| l.grain != grain);
+        self.loads.push(PointLoad { grain, force, torque });
+        Ok(())
+    }
+
+    /// Removes all point loads.
+    pub fn clear_loads(&mut self) {
+        self.loads.clear();
+    }
+
     /// Energies now (see [`EnergyReport`]).
     pub fn energies(&self) -> EnergyReport {
         EnergyReport::measure(
             &self.particles,
             self.gravity,
-            self.stats.stored_energy,
+            self.stats.stored_energy + self.bond_stats.stored_energy,
             self.wall_work,
             self.initial_energy,
         )
@@ -186,12 +274,18 @@ impl Simulation {
                 // the grid always yields a permutation of the grains
                 unreachable!("grid cell order is not a permutation: {e}");
             }
+            if let Some(b) = &mut self.bonds {
+                b.remap(&self.particles);
+            }
         }
         self.grid.build(&self.particles.position, self.particles.radius());
         let (pairs, walls): (MergeReport, MergeReport) =
             self.engine
                 .rebuild(&self.particles, &self.grid, &self.walls, &self.materials);
         self.lost_history += pairs.dropped_with_history + walls.dropped_with_history;
+        if let Some(b) = &self.bonds {
+            self.engine.set_bonded(b.store().keys());
+        }
         for (r, w) in self.wall_reference.iter_mut().zip(&self.walls) {
             *r = w.point();
         }
@@ -236,6 +330,34 @@ impl Simulation {
             &self.walls,
             &mut self.wall_force,
         );
+        if let Some(b) = &mut self.bonds {
+            self.bond_stats = b.compute(&ctx, &mut self.particles.kinematics_mut());
+        }
+        for l in &self.loads {
+            if let Some(i) = self.particles.index_of(l.grain) {
+                let k = self.particles.kinematics_mut();
+                k.force[i] += l.force;
+                k.torque[i] += l.torque;
+            }
+        }
+    }
+
+    /// Removes broken bonds and forms new ones.
+    fn bond_lifecycle(&mut self) {
+        let Some(b) = &mut self.bonds else {
+            return;
+        };
+        let mut changed = b.remove_broken();
+        if let Some(rule) = b.model().formation() {
+            let min = rule.min_duration();
+            self.engine.sustained_contacts(&self.particles, min, &mut self.sustained);
+            if !self.sustained.is_empty() {
+                changed |= !b.form(&self.particles, &self.sustained, self.time).is_empty();
+            }
+        }
+        if changed {
+            self.engine.set_bonded(b.store().keys());
+        }
     }
 
     /// Advances by one step.
@@ -287,6 +409,7 @@ impl Simulation {
             self.rebuild();
         }
         self.compute_forces();
+        self.bond_lifecycle();
         if let Some(d) = &self.damping {
             d.apply(&mut self.particles);
         }

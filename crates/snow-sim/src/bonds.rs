@@ -1,0 +1,325 @@
+//! Bond bookkeeping and the bond force pass.
+//!
+//! Bonds live in a [`BondStore`] in pair-key order, independent of the
+//! neighbour lists: a bond is never dropped by a rebuild, however far its
+//! grains move, and [`BondEngine::remap`] refreshes its grain indices after
+//! the grains are reordered. The force pass runs over chunks of
+//! [`BOND_CHUNK`] bonds with one virtual call of the bond law per chunk, in
+//! key order on one thread, so it is deterministic. A bond whose stresses
+//! reach the rupture criterion transmits nothing in that step and is removed
+//! by the lifecycle pass that follows, with its event logged.
+
+use snow_bond::{
+    Bond, BondEnd, BondForce, BondKinematics, BondModel, BondStiffness, BondStore, BondStress, ContactState,
+    RuptureEvent,
+};
+use snow_core::{KinematicsMut, PairKey, ParamError, ParticleTag, Particles, StepContext};
+
+/// Bonds per chunk of the force pass.
+pub const BOND_CHUNK: usize = 64;
+
+/// What the last bond pass found.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct BondStats {
+    /// Intact bonds before the pass.
+    pub bonds: usize,
+    /// Elastic energy stored in the bonds, J.
+    pub stored_energy: f64,
+    /// Bonds that broke in this pass.
+    pub broke: usize,
+    /// Largest peak tensile stress σ_max of an intact bond, Pa.
+    pub max_tensile_stress: f64,
+    /// Largest peak shear stress τ_max of an intact bond, Pa.
+    pub max_shear_stress: f64,
+}
+
+#[derive(Debug, Default)]
+struct BondScratch {
+    kinematics: Vec<BondKinematics>,
+    out: Vec<BondForce>,
+}
+
+/// The bonds of a simulation with their laws.
+#[derive(Debug)]
+pub(crate) struct BondEngine {
+    model: BondModel,
+    store: BondStore,
+    stress: Vec<BondStress>,
+    broken: Vec<(usize, RuptureEvent)>,
+    scratch: BondScratch,
+    formed: usize,
+}
+
+/// Effective mass and moment of inertia of grains `a` and `b`.
+fn pair_inertia(p: &Particles, a: usize, b: usize) -> (f64, f64) {
+    let (ma, mb) = (p.mass()[a], p.mass()[b]);
+    let (ia, ib) = (p.inertia()[a], p.inertia()[b]);
+    (ma * mb / (ma + mb), ia * ib / (ia + ib))
+}
+
+/// The kinematics of grains `a` (lower tag) and `b`.
+fn pair_kinematics(p: &Particles, a: usize, b: usize) -> BondKinematics {
+    let end = |i: usize| BondEnd {
+        position: p.position[i],
+        orientation: p.orientation[i],
+        velocity: p.velocity[i],
+        angular_velocity: p.angular_velocity[i],
+    };
+    BondKinematics { i: end(a), j: end(b) }
+}
+
+impl BondEngine {
+    pub(crate) fn new(model: BondModel) -> Self {
+        let width = model.law().history_len();
+        Self {
+            model,
+            store: BondStore::new(width),
+            stress: Vec::new(),
+            broken: Vec::new(),
+            scratch: BondScratch::default(),
+            formed: 0,
+        }
+    }
+
+    pub(crate) fn model(&self) -> &BondModel {
+        &self.model
+    }
+
+    pub(crate) fn store(&self) -> &BondStore {
+        &self.store
+    }
+
+    /// Peak stresses of each bond in the last pass (store order), Pa.
+    pub(crate) fn stresses(&self) -> &[BondStress] {
+        &self.stress
+    }
+
+    /// Bonds formed during the run so far.
+    pub(crate) fn formed(&self) -> usize {
+        self.formed
+    }
+
+    /// A bond between the grains with tags `a` and `b`, at rest in their
+    /// current state, with neck radius `radius` (m). Returns false if the
+    /// pair is already bonded.
+    pub(crate) fn bond(
+        &mut self,
+        p: &Particles,
+        a: ParticleTag,
+        b: ParticleTag,
+        radius: f64,
+        time: f64,
+    ) -> Result<bool, ParamError> {
+        let (key, ends, bond) = self.make(p, a, b, radius, time)?;
+        let old = self.store.keys().to_vec();
+        let added = self.store.insert(key, ends, bond);
+        self.realign_stress(&old);
+        Ok(added)
+    }
+
+    /// Many bonds at once (see [`BondEngine::bond`]); returns how many
+    /// were added.
+    pub(crate) fn bond_all(
+        &mut self,
+        p: &Particles,
+        pairs: &[(ParticleTag, ParticleTag, f64)],
+        time: f64,
+    ) -> Result<usize, ParamError> {
+        let mut new = Vec::with_capacity(pairs.len());
+        for &(a, b, r) in pairs {
+            new.push(self.make(p, a, b, r, time)?);
+        }
+        let old = self.store.keys().to_vec();
+        let added = self.store.extend(new);
+        self.realign_stress(&old);
+        Ok(added)
+    }
+
+    fn make(
+        &self,
+        p: &Particles,
+        a: ParticleTag,
+        b: ParticleTag,
+        radius: f64,
+        time: f64,
+    ) -> Result<(PairKey, [u32; 2], Bond), ParamError> {
+        let (a, b) = if a <= b { (a, b) } else { (b, a) };
+        if a == b {
+            return Err(ParamError::Inconsistent(format!("grain {} cannot bond to itself", a.0)));
+        }
+        let index = |t: ParticleTag| {
+            p.index_of(t).ok_or_else(|| ParamError::BadIndex {
+                field: "grain tag of a bond",
+                value: t.0 as usize,
+                valid: format!("0..{}", p.len()),
+            })
+        };
+        let (ia, ib) = (index(a)?, index(b)?);
+        let (m, i) = pair_inertia(p, ia, ib);
+        let bond = Bond::at_rest(&pair_kinematics(p, ia, ib), radius, time, m, i)?;
+        Ok((PairKey::of_tags(a, b), [ia as u32, ib as u32], bond))
+    }
+
+    /// Keeps each bond's last stress at its new place after bonds were
+    /// added (`old` = the keys before); new bonds start unstressed.
+    fn realign_stress(&mut self, old: &[PairKey]) {
+        let stress = self
+            .store
+            .keys()
+            .iter()
+            .map(|k| {
+                old.binary_search(k)
+                    .ok()
+                    .and_then(|o| self.stress.get(o).copied())
+                    .unwrap_or_default()
+            })
+            .collect();
+        self.stress = stress;
+    }
+
+    /// Refreshes grain indices after the grains were reordered.
+    pub(crate) fn remap(&mut self, p: &Particles) {
+        self.store.remap(|t| p.index_of(t));
+    }
+
+    /// Largest stiffness any bond presents, for the critical time step:
+    /// the binding √(m/k) and √(I/k_r) over all bonds.
+    pub(crate) fn critical_time_step(&self, p: &Particles) -> (f64, f64) {
+        let law = self.model.law();
+        let (mut trans, mut rot) = (f64::INFINITY, f64::INFINITY);
+        for (b, &[i, j]) in self.store.bonds().iter().zip(self.store.ends()) {
+            let BondStiffness {
+                translational,
+                rotational,
+            } = law.stiffness(b);
+            let (i, j) = (i as usize, j as usize);
+            let m = p.mass()[i].min(p.mass()[j]);
+            let inertia = p.inertia()[i].min(p.inertia()[j]);
+            if translational > 0.0 {
+                trans = trans.min((m / translational).sqrt());
+            }
+            if rotational > 0.0 {
+                rot = rot.min((inertia / rotational).sqrt());
+            }
+        }
+        (trans, rot)
+    }
+
+    /// Adds every bond's force and moments to the grains, and marks the
+    /// bonds that break.
+    pub(crate) fn compute(&mut self, ctx: &StepContext, k: &mut KinematicsMut<'_>) -> BondStats {
+        let law = self.model.law();
+        let rupture = self.model.rupture();
+        let w = self.store.width();
+        let columns = self.store.columns_mut();
+        let mut stats = BondStats {
+            bonds: columns.bonds.len(),
+            ..BondStats::default()
+        };
+        self.broken.clear();
+        let scratch = &mut self.scratch;
+        scratch.kinematics.resize(BOND_CHUNK, BondKinematics::default());
+        scratch.out.resize(BOND_CHUNK, BondForce::default());
+        let end = |i: usize| BondEnd {
+            position: k.position[i],
+            orientation: k.orientation[i],
+            velocity: k.velocity[i],
+            angular_velocity: k.angular_velocity[i],
+        };
+        let mut history_rest: &mut [f64] = columns.history;
+        for (c, (bonds, ends)) in columns
+            .bonds
+            .chunks(BOND_CHUNK)
+            .zip(columns.ends.chunks(BOND_CHUNK))
+            .enumerate()
+        {
+            let n = bonds.len();
+            let (history, rest) = std::mem::take(&mut history_rest).split_at_mut(n * w);
+            history_rest = rest;
+            for (kin, &[i, j]) in scratch.kinematics.iter_mut().zip(ends) {
+                *kin = BondKinematics {
+                    i: end(i as usize),
+                    j: end(j as usize),
+                };
+            }
+            law.force_batch(bonds, &scratch.kinematics[..n], history, ctx, &mut scratch.out[..n]);
+            for (a, (f, (bond, &[i, j]))) in scratch.out[..n].iter().zip(bonds.iter().zip(ends)).enumerate() {
+                let b = c * BOND_CHUNK + a;
+                let stress = f.load.stress(bond.radius());
+                self.stress[b] = stress;
+                if let Some(mode) = rupture.check(bond, &f.load, &stress) {
+                    let key = columns.keys[b];
+                    self.broken.push((
+                        b,
+                        RuptureEvent {
+                            time: ctx.time,
+                            key,
+                            grains: [ParticleTag(key.first()), ParticleTag(key.second())],
+                            mode,
+                            stress,
+                            load: f.load,
+                        },
+                    ));
+                    continue;
+                }
+                let (i, j) = (i as usize, j as usize);
+                k.force[i] -= f.force;
+                k.force[j] += f.force;
+                k.torque[i] += f.torque_i;
+                k.torque[j] += f.torque_j;
+                stats.stored_energy += f.energy;
+                stats.max_tensile_stress = stats.max_tensile_stress.max(stress.tensile);
+                stats.max_shear_stress = stats.max_shear_stress.max(stress.shear);
+            }
+        }
+        stats.broke = self.broken.len();
+        stats
+    }
+
+    /// Removes the bonds that broke in the last pass. Returns true if any did.
+    pub(crate) fn remove_broken(&mut self) -> bool {
+        if self.broken.is_empty() {
+            return false;
+        }
+        let mut keep = vec![true; self.stress.len()];
+        for (b, _) in &self.broken {
+            keep[*b] = false;
+        }
+        let mut k = 0;
+        self.stress.retain(|_| {
+            k += 1;
+            keep[k - 1]
+        });
+        self.store.remove(&self.broken);
+        self.broken.clear();
+        true
+    }
+
+    /// Asks the formation rule about each sustained contact and bonds the
+    /// pairs it accepts. Returns the keys of the new bonds.
+    pub(crate) fn form(&mut self, p: &Particles, contacts: &[ContactState], time: f64) -> Vec<PairKey> {
+        let Some(rule) = self.model.formation() else {
+            return Vec::new();
+        };
+        let mut formed = Vec::new();
+        let mut new = Vec::new();
+        for c in contacts {
+            if self.store.find(c.key).is_some() {
+                continue;
+            }
+            if let Some(r) = rule.bond_radius(c) {
+                let (a, b) = (ParticleTag(c.key.first()), ParticleTag(c.key.second()));
+                if let Ok(made) = self.make(p, a, b, r, time) {
+                    new.push(made);
+                    formed.push(c.key);
+                }
+            }
+        }
+        if !new.is_empty() {
+            let old = self.store.keys().to_vec();
+            self.formed += self.store.extend(new);
+            self.realign_stress(&old);
+        }
+        formed
+    }
+}
