@@ -97,7 +97,9 @@ fn each_mode_of_a_bonded_pair_rings_at_its_frequency() {
     let l = 2.0 * R;
     let dt = base.dt();
     let amp = 1e-6;
-    let cases: [(&str, f64, Box<dyn Fn(&mut Simulation)>, Box<dyn Fn(&Simulation) -> f64>); 4] = [
+    type Excite = Box<dyn Fn(&mut Simulation)>;
+    type Measure = Box<dyn Fn(&Simulation) -> f64>;
+    let cases: [(&str, f64, Excite, Measure); 4] = [
         (
             "axial",
             (s.axial / m_eff).sqrt(),
