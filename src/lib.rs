@@ -7,7 +7,7 @@
 //! |---|---|
 //! | [`core`] (`snow-core`) | particles, materials, walls, pair stores, neighbour grid, errors |
 //! | [`contact`] (`snow-contact`) | contact geometry, normal and tangential laws |
-//! | [`bond`] (`snow-bond`) | ice bonds (in progress) |
+//! | [`bond`] (`snow-bond`) | ice bonds: bond laws, rupture, formation, conformance kit |
 //! | [`integrate`] (`snow-integrate`) | integrators, time step, stability, damping |
 //! | [`sim`] (`snow-sim`) | the simulation, observers and output |
 //!
@@ -22,6 +22,9 @@ pub use snow_sim as sim;
 /// The types most scenes need.
 pub mod prelude {
     pub use glam::{DQuat, DVec3};
+    pub use snow_bond::{
+        BeamBond, BondFormation, BondLaw, BondModel, MaxStress, MohrCoulomb, RuptureCriterion, SustainedContact,
+    };
     pub use snow_contact::normal::{Damping, Hertz, LinearSpringDashpot, WaltonBraun};
     pub use snow_contact::tangential::{CoulombSpring, Mindlin, WaltonBraunFriction};
     pub use snow_contact::{ContactModel, Frictionless, NormalLaw, TangentialLaw};
