@@ -65,7 +65,13 @@ fn read_packing(path: &Path) -> Result<Vec<(DVec3, f64)>, Error> {
             .collect::<Result<_, _>>()
             .map_err(|e| format!("{}:{}: {e}", path.display(), no + 1))?;
         if v.len() != 4 {
-            return Err(format!("{}:{}: expected `x y z r`, found {} values", path.display(), no + 1, v.len()).into());
+            return Err(format!(
+                "{}:{}: expected `x y z r`, found {} values",
+                path.display(),
+                no + 1,
+                v.len()
+            )
+            .into());
         }
         out.push((DVec3::new(v[0], v[1], v[2]), v[3]));
     }

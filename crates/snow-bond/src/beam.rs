@@ -90,6 +90,10 @@ pub struct BeamBond {
     poisson_ratio: f64,
     shear: ShearDeformation,
     damping_ratio: f64,
+    /// G, Pa.
+    shear_modulus: f64,
+    /// Φ L² / r_b² = 3 E / (κ G) (0 for Euler–Bernoulli).
+    phi_factor: f64,
 }
 
 impl BeamBond {
@@ -98,27 +102,39 @@ impl BeamBond {
     pub fn new(youngs_modulus: f64, poisson_ratio: f64) -> Result<Self, ParamError> {
         check_positive("bond Young's modulus", youngs_modulus, "Pa")?;
         check_open("bond Poisson ratio", poisson_ratio, -1.0, 0.5, "1", "(-1, 0.5)")?;
-        Ok(Self {
+        Ok(Self::of(youngs_modulus, poisson_ratio))
+    }
+
+    fn of(youngs_modulus: f64, poisson_ratio: f64) -> Self {
+        let mut law = Self {
             youngs_modulus,
             poisson_ratio,
             shear: ShearDeformation::Timoshenko,
             damping_ratio: 0.0,
-        })
+            shear_modulus: youngs_modulus / (2.0 * (1.0 + poisson_ratio)),
+            phi_factor: 0.0,
+        };
+        law.phi_factor = law.phi_factor_of(law.shear);
+        law
+    }
+
+    fn phi_factor_of(&self, shear: ShearDeformation) -> f64 {
+        match shear {
+            // Φ = 12 E I / (κ G A L²) = 3 E r_b² / (κ G L²)
+            ShearDeformation::Timoshenko => 3.0 * self.youngs_modulus / (self.shear_coefficient() * self.shear_modulus),
+            ShearDeformation::EulerBernoulli => 0.0,
+        }
     }
 
     /// A bond of polycrystalline ice ([`Material::ICE`]: 9 GPa, 0.32).
     pub fn ice() -> Self {
-        Self {
-            youngs_modulus: Material::ICE.youngs_modulus,
-            poisson_ratio: Material::ICE.poisson_ratio,
-            shear: ShearDeformation::Timoshenko,
-            damping_ratio: 0.0,
-        }
+        Self::of(Material::ICE.youngs_modulus, Material::ICE.poisson_ratio)
     }
 
     /// The same bond with this shear model.
     pub fn with_shear(mut self, shear: ShearDeformation) -> Self {
         self.shear = shear;
+        self.phi_factor = self.phi_factor_of(shear);
         self
     }
 
@@ -140,7 +156,7 @@ impl BeamBond {
 
     /// Shear modulus G = E / (2 (1 + ν)), Pa.
     pub fn shear_modulus(&self) -> f64 {
-        self.youngs_modulus / (2.0 * (1.0 + self.poisson_ratio))
+        self.shear_modulus
     }
 
     /// Cowper's shear coefficient of a solid circle, κ = 6(1+ν)/(7+6ν).
@@ -151,27 +167,37 @@ impl BeamBond {
     /// The stiffness constants of `bond`.
     #[inline]
     pub fn stiffness_of(&self, bond: &Bond) -> BeamStiffness {
-        let (e, l) = (self.youngs_modulus, bond.rest_length());
-        let (a, i) = (bond.area(), bond.second_moment());
-        let phi = match self.shear {
-            ShearDeformation::Timoshenko => 12.0 * e * i / (self.shear_coefficient() * self.shear_modulus() * a * l * l),
-            ShearDeformation::EulerBernoulli => 0.0,
-        };
-        BeamStiffness {
-            axial: e * a / l,
-            shear: 12.0 * e * i / (l * l * l * (1.0 + phi)),
-            twisting: self.shear_modulus() * 2.0 * i / l,
-            bending: e * i / l,
-            phi,
-        }
+        self.constants(bond).0
+    }
+
+    /// The stiffness constants and 1 / (1 + Φ), with one division.
+    #[inline(always)]
+    fn constants(&self, bond: &Bond) -> (BeamStiffness, f64) {
+        let (e, inv_l, r) = (self.youngs_modulus, bond.inv_rest_length(), bond.radius());
+        let r2 = r * r;
+        let a = std::f64::consts::PI * r2;
+        let i = 0.25 * a * r2;
+        let phi = self.phi_factor * r2 * inv_l * inv_l;
+        let inv_1p = 1.0 / (1.0 + phi);
+        let bending = e * i * inv_l;
+        (
+            BeamStiffness {
+                axial: e * a * inv_l,
+                shear: 12.0 * bending * inv_l * inv_l * inv_1p,
+                twisting: self.shear_modulus * 2.0 * i * inv_l,
+                bending,
+                phi,
+            },
+            inv_1p,
+        )
     }
 
     #[inline(always)]
     fn kernel(&self, bond: &Bond, k: &BondKinematics) -> BondForce {
-        let s = self.stiffness_of(bond);
+        let (s, inv_1p) = self.constants(bond);
         let d = bond.deformation(k);
         let n = d.axis;
-        let c = s.bending / (1.0 + s.phi);
+        let c = s.bending * inv_1p;
         let (near, far) = ((4.0 + s.phi) * c, (2.0 - s.phi) * c);
         let mut bend_i = -(near * d.bend_i + far * d.bend_j);
         let mut bend_j = -(far * d.bend_i + near * d.bend_j);
@@ -205,7 +231,7 @@ impl BeamBond {
         let load = BondLoad {
             axial: tension,
             shear: 0.0,
-            bending: bend_i.length().max(bend_j.length()),
+            bending: bend_i.length_squared().max(bend_j.length_squared()).sqrt(),
             twisting: twist.abs(),
         };
         let (force, torque_i, torque_j) = balanced(n, d.length, tension, bend_i, bend_j, twist);
@@ -226,6 +252,10 @@ impl BeamBond {
 impl BondLaw for BeamBond {
     fn name(&self) -> &'static str {
         "BeamBond"
+    }
+
+    fn uses_velocities(&self) -> bool {
+        self.damping_ratio > 0.0
     }
 
     fn stiffness(&self, bond: &Bond) -> BondStiffness {

@@ -5,6 +5,7 @@ use snow_core::error::{check_finite, check_positive};
 use snow_core::ParamError;
 
 use crate::kinematics::{shortest_rotation, twist_angle, BondDeformation, BondKinematics};
+use crate::law::{BondLoad, BondStress};
 
 /// One ice bond (neck) between grains i (lower tag) and j, with the
 /// geometry it was born with.
@@ -19,7 +20,9 @@ use crate::kinematics::{shortest_rotation, twist_angle, BondDeformation, BondKin
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Bond {
     radius: f64,
+    inv_radius: f64,
     rest_length: f64,
+    inv_rest_length: f64,
     rest_axis: DVec3,
     rest_orientation: [DQuat; 2],
     attachment: [DVec3; 2],
@@ -63,7 +66,9 @@ impl Bond {
         );
         Ok(Self {
             radius,
+            inv_radius: 1.0 / radius,
             rest_length,
+            inv_rest_length: 1.0 / rest_length,
             rest_axis: n,
             rest_orientation: [qi, qj],
             attachment: [qi.inverse() * n, qj.inverse() * n],
@@ -84,6 +89,24 @@ impl Bond {
     #[inline]
     pub fn rest_length(&self) -> f64 {
         self.rest_length
+    }
+
+    /// 1 / L, 1/m.
+    #[inline]
+    pub fn inv_rest_length(&self) -> f64 {
+        self.inv_rest_length
+    }
+
+    /// Peak rim stresses under `load` (see [`BondLoad::stress`]), Pa.
+    #[inline]
+    pub fn stress(&self, load: &BondLoad) -> BondStress {
+        // 1/A = 1/(π r²), r/I = 4/(π r³), r/J = 2/(π r³)
+        let inv_a = std::f64::consts::FRAC_1_PI * self.inv_radius * self.inv_radius;
+        let r_over_i = 4.0 * inv_a * self.inv_radius;
+        BondStress {
+            tensile: load.axial * inv_a + load.bending * r_over_i,
+            shear: load.shear * inv_a + 0.5 * load.twisting * r_over_i,
+        }
     }
 
     /// Bond axis at bonding (unit, i to j).
@@ -139,12 +162,14 @@ impl Bond {
     /// Changes the bond radius (e.g. by sintering), m.
     pub fn set_radius(&mut self, radius: f64) -> Result<(), ParamError> {
         self.radius = check_positive("bond radius", radius, "m")?;
+        self.inv_radius = 1.0 / radius;
         Ok(())
     }
 
     /// Changes the rest length (e.g. by creep), m.
     pub fn set_rest_length(&mut self, rest_length: f64) -> Result<(), ParamError> {
         self.rest_length = check_positive("bond rest length", rest_length, "m")?;
+        self.inv_rest_length = 1.0 / rest_length;
         Ok(())
     }
 
@@ -153,7 +178,7 @@ impl Bond {
     pub fn deformation(&self, k: &BondKinematics) -> BondDeformation {
         let d = k.separation();
         let length = d.length();
-        let axis = d / length;
+        let axis = d * (1.0 / length);
         let e_i = k.i.orientation * self.attachment[0];
         let e_j = k.j.orientation * self.attachment[1];
         // relative rotation of j against i, referred to i's rest frame:

@@ -109,13 +109,13 @@ pub struct BondDeformation {
 #[inline]
 pub fn shortest_rotation(n: DVec3, e: DVec3) -> DVec3 {
     let axis = n.cross(e);
-    let s = axis.length();
+    let s2 = axis.length_squared();
     let c = n.dot(e);
-    // angle / sin(angle): a series for small angles avoids atan2 and 0/0
-    let scale = if s < 0.05 && c > 0.0 {
-        let s2 = s * s;
+    // angle / sin(angle): a series for small angles avoids sqrt, atan2 and 0/0
+    let scale = if s2 < 0.0025 && c > 0.0 {
         1.0 + s2 * (1.0 / 6.0 + s2 * (3.0 / 40.0 + s2 * (5.0 / 112.0)))
-    } else if s > 0.0 {
+    } else if s2 > 0.0 {
+        let s = s2.sqrt();
         s.atan2(c) / s
     } else {
         // antiparallel (half a turn): any axis ⊥ n

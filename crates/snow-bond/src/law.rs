@@ -97,6 +97,12 @@ pub trait BondLaw: Send + Sync + Debug {
         self.history_fields().len()
     }
 
+    /// Whether the law reads the grains' velocities (e.g. for damping). If
+    /// not, the engine may leave them zero in [`BondKinematics`].
+    fn uses_velocities(&self) -> bool {
+        true
+    }
+
     /// Stiffness the bond presents to either grain, for the critical time
     /// step.
     fn stiffness(&self, bond: &Bond) -> BondStiffness;

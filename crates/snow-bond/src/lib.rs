@@ -27,7 +27,9 @@ pub use bond::Bond;
 pub use formation::{BondFormation, ContactState, SustainedContact};
 pub use kinematics::{BondDeformation, BondEnd, BondKinematics};
 pub use law::{balanced, BondForce, BondLaw, BondLoad, BondStiffness, BondStress};
-pub use rupture::{ice_tensile_strength, MaxStress, MohrCoulomb, RuptureCriterion, RuptureEvent, RuptureMode, Unbreakable};
+pub use rupture::{
+    ice_tensile_strength, MaxStress, MohrCoulomb, RuptureCriterion, RuptureEvent, RuptureMode, Unbreakable,
+};
 pub use store::{BondColumns, BondStore};
 
 /// The bond laws of a simulation: how bonds deform, when they break and

@@ -249,16 +249,22 @@ fn check_case(law: &dyn BondLaw, case: &BondCase) -> Result<(), TestCaseError> {
     // loads of a strain of 1e-10: what round-off may leave in a rest state
     let f_tol = 1e-10 * stiff.translational.max(stiff.rotational / (length * length)) * length;
     let m_tol = f_tol * length;
-    let small = |f: &BondForce| f.force.length() <= f_tol && f.torque_i.length() <= m_tol && f.torque_j.length() <= m_tol;
+    let small =
+        |f: &BondForce| f.force.length() <= f_tol && f.torque_i.length() <= m_tol && f.torque_j.length() <= m_tol;
 
     // 1. rest
     let f = eval(law, &bond, &case.rest);
     if !small(&f) || f.energy.abs() > f_tol * length {
-        return Err(fail("rest state carries load", format!("{f:?} (tolerance {f_tol:e} N)")));
+        return Err(fail(
+            "rest state carries load",
+            format!("{f:?} (tolerance {f_tol:e} N)"),
+        ));
     }
     // 2. rigid motion of the rest state, static and with rigid-body velocities
     for (drift, spin) in [(DVec3::ZERO, DVec3::ZERO), (case.drift, case.spin)] {
-        let moved = case.rest.rigidly_moved(case.rotation, case.pivot, case.shift, drift, spin);
+        let moved = case
+            .rest
+            .rigidly_moved(case.rotation, case.pivot, case.shift, drift, spin);
         let f = eval(law, &bond, &moved);
         if !small(&f) {
             return Err(fail(
@@ -286,8 +292,12 @@ fn check_case(law: &dyn BondLaw, case: &BondCase) -> Result<(), TestCaseError> {
     let f_scale = f.force.length() + 1e3 * f_tol;
     let m_scale = f.torque_i.length().max(f.torque_j.length()) + 1e3 * m_tol;
     let d_force = (g.force - q * f.force).length();
-    let d_torque = (g.torque_i - q * f.torque_i).length().max((g.torque_j - q * f.torque_j).length());
-    if d_force > 1e-6 * f_scale || d_torque > 1e-6 * m_scale || (g.energy - f.energy).abs() > 1e-6 * f.energy.abs() + f_tol * length
+    let d_torque = (g.torque_i - q * f.torque_i)
+        .length()
+        .max((g.torque_j - q * f.torque_j).length());
+    if d_force > 1e-6 * f_scale
+        || d_torque > 1e-6 * m_scale
+        || (g.energy - f.energy).abs() > 1e-6 * f.energy.abs() + f_tol * length
     {
         return Err(fail(
             "not objective under rigid rotation",
@@ -298,7 +308,9 @@ fn check_case(law: &dyn BondLaw, case: &BondCase) -> Result<(), TestCaseError> {
     let swapped = case.bond(true);
     let s = eval(law, &swapped, &k.swapped());
     let d_force = (s.force + f.force).length();
-    let d_torque = (s.torque_i - f.torque_j).length().max((s.torque_j - f.torque_i).length());
+    let d_torque = (s.torque_i - f.torque_j)
+        .length()
+        .max((s.torque_j - f.torque_i).length());
     if d_force > 1e-6 * f_scale || d_torque > 1e-6 * m_scale {
         return Err(fail(
             "not symmetric in i and j",

@@ -64,7 +64,10 @@ fn each_mode_has_the_beam_stiffness_within_half_a_percent() {
     k.j.orientation = DQuat::from_rotation_z(small);
     let f = load(&law, &k);
     let bending = -f.torque_j.z / (2.0 * small);
-    assert!(f.force.length() < 1e-9 * bending / L, "pure bending needs no shear force");
+    assert!(
+        f.force.length() < 1e-9 * bending / L,
+        "pure bending needs no shear force"
+    );
     for ((name, want), got) in expected.iter().zip([axial, shear, twisting, bending]) {
         assert!(rel(got, *want) < 5e-3, "{name}: {got:e} vs {want:e}");
     }
@@ -120,7 +123,10 @@ fn built_in_laws_pass_the_conformance_kit() {
     let laws: [BeamBond; 3] = [
         BeamBond::ice(),
         BeamBond::ice().with_shear(ShearDeformation::EulerBernoulli),
-        BeamBond::new(2.0e8, 0.25).expect("valid").with_damping(0.3).expect("valid"),
+        BeamBond::new(2.0e8, 0.25)
+            .expect("valid")
+            .with_damping(0.3)
+            .expect("valid"),
     ];
     for law in &laws {
         if let Err(e) = check_bond_law(law, 256) {

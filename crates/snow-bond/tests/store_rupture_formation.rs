@@ -25,9 +25,16 @@ fn store_keeps_key_order_history_and_survives_reordering() {
     assert!(s.insert(key(3, 4), [3, 4], bond(1.0)));
     assert!(s.insert(key(0, 1), [0, 1], bond(2.0)));
     assert!(!s.insert(key(1, 0), [1, 0], bond(3.0)), "a pair is bonded once");
-    assert_eq!(s.extend([(key(1, 2), [1, 2], bond(4.0)), (key(0, 1), [0, 1], bond(5.0))]), 1);
+    assert_eq!(
+        s.extend([(key(1, 2), [1, 2], bond(4.0)), (key(0, 1), [0, 1], bond(5.0))]),
+        1
+    );
     assert_eq!(s.keys(), &[key(0, 1), key(1, 2), key(3, 4)]);
-    assert_eq!(s.bonds()[0].rest_length(), 2.0, "the existing bond wins over a duplicate");
+    assert_eq!(
+        s.bonds()[0].rest_length(),
+        2.0,
+        "the existing bond wins over a duplicate"
+    );
     // grains reversed: tag t now at index 4 - t
     s.remap(|t| Some(4 - t.0 as usize));
     assert_eq!(s.ends(), &[[4, 3], [3, 2], [1, 0]]);

@@ -9,6 +9,7 @@
 //! reach the rupture criterion transmits nothing in that step and is removed
 //! by the lifecycle pass that follows, with its event logged.
 
+use glam::DVec3;
 use snow_bond::{
     Bond, BondEnd, BondForce, BondKinematics, BondModel, BondStiffness, BondStore, BondStress, ContactState,
     RuptureEvent,
@@ -220,11 +221,23 @@ impl BondEngine {
         let scratch = &mut self.scratch;
         scratch.kinematics.resize(BOND_CHUNK, BondKinematics::default());
         scratch.out.resize(BOND_CHUNK, BondForce::default());
-        let end = |i: usize| BondEnd {
-            position: k.position[i],
-            orientation: k.orientation[i],
-            velocity: k.velocity[i],
-            angular_velocity: k.angular_velocity[i],
+        let velocities = law.uses_velocities();
+        let end = |i: usize| {
+            if velocities {
+                BondEnd {
+                    position: k.position[i],
+                    orientation: k.orientation[i],
+                    velocity: k.velocity[i],
+                    angular_velocity: k.angular_velocity[i],
+                }
+            } else {
+                BondEnd {
+                    position: k.position[i],
+                    orientation: k.orientation[i],
+                    velocity: DVec3::ZERO,
+                    angular_velocity: DVec3::ZERO,
+                }
+            }
         };
         let mut history_rest: &mut [f64] = columns.history;
         for (c, (bonds, ends)) in columns
@@ -245,7 +258,7 @@ impl BondEngine {
             law.force_batch(bonds, &scratch.kinematics[..n], history, ctx, &mut scratch.out[..n]);
             for (a, (f, (bond, &[i, j]))) in scratch.out[..n].iter().zip(bonds.iter().zip(ends)).enumerate() {
                 let b = c * BOND_CHUNK + a;
-                let stress = f.load.stress(bond.radius());
+                let stress = bond.stress(&f.load);
                 self.stress[b] = stress;
                 if let Some(mode) = rupture.check(bond, &f.load, &stress) {
                     let key = columns.keys[b];

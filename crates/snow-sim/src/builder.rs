@@ -271,7 +271,9 @@ impl SimulationBuilder {
         let mut bonds = match self.bond_model.take() {
             Some(model) => Some(BondEngine::new(model)),
             None if !self.bond_requests.is_empty() => {
-                return Err(SetupError::Missing("a bond model (SimulationBuilder::bonds) to make bonds with"))
+                return Err(SetupError::Missing(
+                    "a bond model (SimulationBuilder::bonds) to make bonds with",
+                ))
             }
             None => None,
         };

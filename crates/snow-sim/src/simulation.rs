@@ -350,7 +350,8 @@ impl Simulation {
         let mut changed = b.remove_broken();
         if let Some(rule) = b.model().formation() {
             let min = rule.min_duration();
-            self.engine.sustained_contacts(&self.particles, min, &mut self.sustained);
+            self.engine
+                .sustained_contacts(&self.particles, min, &mut self.sustained);
             if !self.sustained.is_empty() {
                 changed |= !b.form(&self.particles, &self.sustained, self.time).is_empty();
             }

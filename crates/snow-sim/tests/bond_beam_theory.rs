@@ -178,23 +178,31 @@ fn bonded_chain_is_a_timoshenko_cantilever() {
 
     let p = 1e-3;
     let mut sim = chain(n, true, rb, 0.2, Some(0.7));
-    sim.set_load(tip, DVec3::new(0.0, p, 0.0), DVec3::ZERO).expect("valid load");
+    sim.set_load(tip, DVec3::new(0.0, p, 0.0), DVec3::ZERO)
+        .expect("valid load");
     sim.run(60_000).expect("stable");
     let delta = grain(&sim, tip.0).0.y;
     let want = p * ell.powi(3) / (3.0 * e * i2) + p * ell / (kappa * g * a);
-    eprintln!("cantilever bending: {delta:e} m vs {want:e} m, error {:.3e}", rel(delta, want));
+    eprintln!(
+        "cantilever bending: {delta:e} m vs {want:e} m, error {:.3e}",
+        rel(delta, want)
+    );
     assert!(rel(delta, want) < 0.02, "tip deflection {delta:e} m vs {want:e} m");
     let v = sim.particles().velocity[idx(&sim, tip.0)].length();
     assert!(v < 1e-6 * want / sim.dt(), "not at rest: tip speed {v:e} m/s");
 
     let torque = 1e-6;
     let mut sim = chain(n, true, rb, 0.2, Some(0.7));
-    sim.set_load(tip, DVec3::ZERO, DVec3::new(torque, 0.0, 0.0)).expect("valid load");
+    sim.set_load(tip, DVec3::ZERO, DVec3::new(torque, 0.0, 0.0))
+        .expect("valid load");
     sim.run(60_000).expect("stable");
     let q = grain(&sim, tip.0).1;
     let twist = 2.0 * q.x.atan2(q.w);
     let want = torque * ell / (g * j);
-    eprintln!("cantilever torsion: {twist:e} rad vs {want:e} rad, error {:.3e}", rel(twist, want));
+    eprintln!(
+        "cantilever torsion: {twist:e} rad vs {want:e} rad, error {:.3e}",
+        rel(twist, want)
+    );
     assert!(rel(twist, want) < 0.01, "tip twist {twist:e} rad vs {want:e} rad");
 }
 
@@ -203,8 +211,11 @@ fn bonds_need_a_bond_model() {
     let materials = MaterialTable::single(Material::ICE).expect("valid");
     let mut p = Particles::new();
     for k in 0..2 {
-        p.add(ParticleSpec::new(DVec3::new(2.0 * R * k as f64, 0.0, 0.0), R), &materials)
-            .expect("valid");
+        p.add(
+            ParticleSpec::new(DVec3::new(2.0 * R * k as f64, 0.0, 0.0), R),
+            &materials,
+        )
+        .expect("valid");
     }
     let err = SimulationBuilder::new(p, materials, contact())
         .bond_touching(1.05, 0.3)

@@ -77,7 +77,12 @@ fn bonds_break_at_their_strength_in_each_mode() {
     assert!(steps > 5000, "loading too fast to resolve: {steps} steps");
     eprintln!("tension: {:e} N vs {:e} N", e.load.axial, SIGMA_T * a);
     assert_eq!(e.mode, RuptureMode::Tension);
-    assert!(rel(e.load.axial, SIGMA_T * a) < 0.01, "{:e} vs {:e}", e.load.axial, SIGMA_T * a);
+    assert!(
+        rel(e.load.axial, SIGMA_T * a) < 0.01,
+        "{:e} vs {:e}",
+        e.load.axial,
+        SIGMA_T * a
+    );
     assert_eq!((e.grains[0], e.grains[1]), (ParticleTag(0), ParticleTag(1)));
 
     // pure bending: relative rotation θ = σ_t L / (E r_b) at failure
@@ -89,7 +94,10 @@ fn bonds_break_at_their_strength_in_each_mode() {
     eprintln!("bending: {:e} N m vs {want:e} N m", e.load.bending);
     assert_eq!(e.mode, RuptureMode::Tension);
     assert!(rel(e.load.bending, want) < 0.01, "{:e} vs {want:e}", e.load.bending);
-    assert!(e.load.shear < 1e-6 * e.load.bending / l, "pure bending carries no shear");
+    assert!(
+        e.load.shear < 1e-6 * e.load.bending / l,
+        "pure bending carries no shear"
+    );
 
     let phi = TAU_C * l / (law.shear_modulus() * RB);
     let w = DVec3::new(0.5 * phi / time_to_break, 0.0, 0.0);
@@ -109,8 +117,11 @@ fn bonds_break_at_their_strength_in_each_mode() {
 fn pressed_grains_bond_after_the_formation_time_and_carry_tension() {
     let materials = MaterialTable::single(Material::ICE).expect("valid");
     let mut p = Particles::new();
-    p.add(ParticleSpec::new(DVec3::ZERO, R).with_motion(MotionKind::Fixed), &materials)
-        .expect("valid");
+    p.add(
+        ParticleSpec::new(DVec3::ZERO, R).with_motion(MotionKind::Fixed),
+        &materials,
+    )
+    .expect("valid");
     p.add(ParticleSpec::new(DVec3::new(2.0 * R + 1e-7, 0.0, 0.0), R), &materials)
         .expect("valid");
     let formation_time = 2e-4;
@@ -122,7 +133,8 @@ fn pressed_grains_bond_after_the_formation_time_and_carry_tension() {
         .expect("valid scene");
     let force = 1e-2;
     let tag = ParticleTag(1);
-    sim.set_load(tag, DVec3::new(-force, 0.0, 0.0), DVec3::ZERO).expect("valid");
+    sim.set_load(tag, DVec3::new(-force, 0.0, 0.0), DVec3::ZERO)
+        .expect("valid");
     let mut first_touch = None;
     while sim.bonds_formed() == 0 {
         sim.step().expect("stable");
@@ -139,16 +151,24 @@ fn pressed_grains_bond_after_the_formation_time_and_carry_tension() {
         "bonded after {waited:e} s of contact, formation time {formation_time:e} s"
     );
     let bond = sim.bonds().expect("bonds").bonds()[0];
-    assert!(bond.radius() > 0.0 && bond.radius() < 0.1 * R, "neck radius {:e} m", bond.radius());
+    assert!(
+        bond.radius() > 0.0 && bond.radius() < 0.1 * R,
+        "neck radius {:e} m",
+        bond.radius()
+    );
     // settle under compression, then pull
     sim.run(20_000).expect("stable");
-    sim.set_load(tag, DVec3::new(force, 0.0, 0.0), DVec3::ZERO).expect("valid");
+    sim.set_load(tag, DVec3::new(force, 0.0, 0.0), DVec3::ZERO)
+        .expect("valid");
     sim.run(200_000).expect("stable");
     let (x, v, _) = state(&sim, 1);
     assert!(x.x > 2.0 * R, "grain 1 is pulled beyond touching: x = {:e} m", x.x);
     assert!(v.length() < 1e-6, "at rest: {v:?}");
     let tension = sim.bond_stresses()[0].tensile * bond.area();
     eprintln!("bond tension {tension:e} N vs load {force:e} N, x = {:e}", x.x);
-    assert!(rel(tension, force) < 0.01, "bond tension {tension:e} N vs load {force:e} N");
+    assert!(
+        rel(tension, force) < 0.01,
+        "bond tension {tension:e} N vs load {force:e} N"
+    );
     assert_eq!(sim.bonds().expect("bonds").len(), 1);
 }

@@ -160,11 +160,7 @@ fn compress(b: &mut Block, dz: f64, steps: u64, hold: u64, gauge0: f64) -> (f64,
         }
         b.sim.run(n).expect("stable");
     }
-    let force: f64 = b
-        .top
-        .iter()
-        .map(|&t| b.sim.particles().force[idx(&b.sim, t.0)].z)
-        .sum();
+    let force: f64 = b.top.iter().map(|&t| b.sim.particles().force[idx(&b.sim, t.0)].z).sum();
     let gauge = mean_z(&b.sim, &b.upper) - mean_z(&b.sim, &b.lower);
     // the grains push the top layer up: compressive stress positive
     (force / b.area, (gauge0 - gauge) / gauge0)
@@ -209,6 +205,12 @@ fn bonded_block_is_linear_and_below_its_voigt_estimate() {
     );
     assert!(b.sim.ruptures().is_empty());
     assert!(rel(m2, m1) < 0.01, "not linear: {m1:e} vs {m2:e} Pa");
-    assert!(m2 < voigt, "the affine estimate is an upper bound: {m2:e} vs {voigt:e} Pa");
-    assert!(m2 > 0.2 * voigt, "far below the affine estimate: {m2:e} vs {voigt:e} Pa");
+    assert!(
+        m2 < voigt,
+        "the affine estimate is an upper bound: {m2:e} vs {voigt:e} Pa"
+    );
+    assert!(
+        m2 > 0.2 * voigt,
+        "far below the affine estimate: {m2:e} vs {voigt:e} Pa"
+    );
 }
