@@ -1,15 +1,16 @@
-//! All bonds of a scene, as a structure of arrays kept in pair-key order.
+//! All bonds of a scene, as a structure of arrays.
 
 use snow_core::{PairKey, ParticleTag};
 
 use crate::bond::Bond;
+use crate::law::BondStress;
 use crate::rupture::RuptureEvent;
 
-/// The columns of a [`BondStore`] a force pass reads, with the history it
-/// writes.
+/// The columns of a [`BondStore`] a force pass reads, with the history and
+/// stresses it writes.
 #[derive(Debug)]
 pub struct BondColumns<'a> {
-    /// Pair keys, ascending.
+    /// Pair keys.
     pub keys: &'a [PairKey],
     /// Dense indices of grain i and j of each bond.
     pub ends: &'a [[u32; 2]],
@@ -17,21 +18,28 @@ pub struct BondColumns<'a> {
     pub bonds: &'a [Bond],
     /// History, `width` values per bond.
     pub history: &'a mut [f64],
+    /// Peak rim stresses of each bond in the last force pass, Pa.
+    pub stress: &'a mut [BondStress],
 }
 
-/// The bonds of a scene: keys (sorted), the dense indices of both grains,
-/// each bond's rest state, the bond law's history columns, and the log of
-/// ruptures.
+/// The bonds of a scene: keys, the dense indices of both grains, each
+/// bond's rest state, the bond law's history columns, the last stresses,
+/// and the log of ruptures.
 ///
 /// Keys hold grain tags, so the store survives any reordering of the
-/// grains: [`BondStore::remap`] refreshes the dense indices afterwards.
+/// grains: [`BondStore::remap`] refreshes the dense indices afterwards and
+/// puts the bonds in the order of their grains, so that a force pass walks
+/// the grain arrays nearly in sequence. Lookup by key goes through a
+/// key-sorted index.
 #[derive(Debug, Clone, Default)]
 pub struct BondStore {
     keys: Vec<PairKey>,
     ends: Vec<[u32; 2]>,
     bonds: Vec<Bond>,
     history: Vec<f64>,
+    stress: Vec<BondStress>,
     width: usize,
+    by_key: Vec<u32>,
     ruptures: Vec<RuptureEvent>,
 }
 
@@ -59,7 +67,7 @@ impl BondStore {
         self.width
     }
 
-    /// Pair keys, ascending.
+    /// Pair keys, in store order.
     pub fn keys(&self) -> &[PairKey] {
         &self.keys
     }
@@ -90,6 +98,11 @@ impl BondStore {
         &self.history[k * self.width..(k + 1) * self.width]
     }
 
+    /// Peak rim stresses of each bond in the last force pass, Pa.
+    pub fn stresses(&self) -> &[BondStress] {
+        &self.stress
+    }
+
     /// Disjoint borrows for a force pass.
     pub fn columns_mut(&mut self) -> BondColumns<'_> {
         BondColumns {
@@ -97,92 +110,125 @@ impl BondStore {
             ends: &self.ends,
             bonds: &self.bonds,
             history: &mut self.history,
+            stress: &mut self.stress,
         }
     }
 
     /// Index of the bond with `key` (binary search).
     pub fn find(&self, key: PairKey) -> Option<usize> {
-        self.keys.binary_search(&key).ok()
+        self.by_key
+            .binary_search_by_key(&key, |&k| self.keys[k as usize])
+            .ok()
+            .map(|p| self.by_key[p] as usize)
+    }
+
+    /// True if the pair `key` is bonded.
+    pub fn contains(&self, key: PairKey) -> bool {
+        self.find(key).is_some()
+    }
+
+    fn reindex(&mut self) {
+        let keys = &self.keys;
+        self.by_key = (0..keys.len() as u32).collect();
+        self.by_key.sort_unstable_by_key(|&k| keys[k as usize]);
     }
 
     /// Adds `bond` for `key` between the grains at dense indices `ends`
     /// (lower tag first) with zeroed history. Returns false, changing
     /// nothing, if the pair is already bonded.
     pub fn insert(&mut self, key: PairKey, ends: [u32; 2], bond: Bond) -> bool {
-        match self.keys.binary_search(&key) {
-            Ok(_) => false,
-            Err(at) => {
-                self.keys.insert(at, key);
-                self.ends.insert(at, ends);
-                self.bonds.insert(at, bond);
-                let w = self.width;
-                self.history.splice(at * w..at * w, std::iter::repeat(0.0).take(w));
-                true
-            }
-        }
+        self.extend([(key, ends, bond)]) == 1
     }
 
-    /// Adds many bonds at once (sorted by key afterwards; pairs already
-    /// bonded are skipped). Returns how many were added.
+    /// Adds many bonds at once, each with zeroed history; pairs already
+    /// bonded (or repeated) are skipped. Returns how many were added.
     pub fn extend(&mut self, new: impl IntoIterator<Item = (PairKey, [u32; 2], Bond)>) -> usize {
         let before = self.len();
-        let mut rows: Vec<(PairKey, [u32; 2], Bond, Vec<f64>)> = (0..self.len())
-            .map(|k| (self.keys[k], self.ends[k], self.bonds[k], self.history_of(k).to_vec()))
-            .collect();
-        let w = self.width;
-        rows.extend(new.into_iter().map(|(k, e, b)| (k, e, b, vec![0.0; w])));
-        // stable: an existing bond comes before a new one with its key
-        rows.sort_by_key(|r| r.0);
-        rows.dedup_by_key(|r| r.0);
-        self.keys = rows.iter().map(|r| r.0).collect();
-        self.ends = rows.iter().map(|r| r.1).collect();
-        self.bonds = rows.iter().map(|r| r.2).collect();
-        self.history = rows.iter().flat_map(|r| r.3.iter().copied()).collect();
+        let mut seen: Vec<PairKey> = Vec::new();
+        for (key, ends, bond) in new {
+            if self.contains(key) {
+                continue;
+            }
+            seen.push(key);
+            self.keys.push(key);
+            self.ends.push(ends);
+            self.bonds.push(bond);
+            self.history.extend(std::iter::repeat(0.0).take(self.width));
+            self.stress.push(BondStress::default());
+        }
+        // duplicates within `new`: keep the first
+        seen.sort_unstable();
+        let repeated = seen.windows(2).any(|w| w[0] == w[1]);
+        if repeated {
+            let mut first = std::collections::HashSet::new();
+            let keep: Vec<bool> = (0..self.len())
+                .map(|k| k < before || first.insert(self.keys[k]))
+                .collect();
+            self.retain(&keep);
+        }
+        self.reindex();
         self.len() - before
     }
 
-    /// Removes the bonds at the indices `broken` (ascending), logging each
-    /// with its event.
+    fn retain(&mut self, keep: &[bool]) {
+        fn filter<T: Copy>(v: &mut Vec<T>, keep: &[bool], width: usize) {
+            let mut k = 0;
+            v.retain(|_| {
+                k += 1;
+                keep[(k - 1) / width]
+            });
+        }
+        filter(&mut self.keys, keep, 1);
+        filter(&mut self.ends, keep, 1);
+        filter(&mut self.bonds, keep, 1);
+        filter(&mut self.stress, keep, 1);
+        if self.width > 0 {
+            filter(&mut self.history, keep, self.width);
+        }
+    }
+
+    /// Removes the bonds at the indices `broken`, logging each with its event.
     pub fn remove(&mut self, broken: &[(usize, RuptureEvent)]) {
         if broken.is_empty() {
             return;
         }
-        let mut drop = vec![false; self.len()];
+        let mut keep = vec![true; self.len()];
         for (k, event) in broken {
-            drop[*k] = true;
+            keep[*k] = false;
             self.ruptures.push(*event);
         }
-        let w = self.width;
-        let mut k = 0;
-        self.keys.retain(|_| {
-            k += 1;
-            !drop[k - 1]
-        });
-        let mut k = 0;
-        self.ends.retain(|_| {
-            k += 1;
-            !drop[k - 1]
-        });
-        let mut k = 0;
-        self.bonds.retain(|_| {
-            k += 1;
-            !drop[k - 1]
-        });
-        let mut v = 0;
-        self.history.retain(|_| {
-            v += 1;
-            !drop[(v - 1) / w.max(1)]
-        });
+        self.retain(&keep);
+        self.reindex();
     }
 
-    /// Refreshes the dense indices after the grains were reordered;
-    /// `index_of(tag)` gives a grain's new index.
+    /// Refreshes the dense indices after the grains were reordered
+    /// (`index_of(tag)` gives a grain's new index) and puts the bonds in the
+    /// order of their lower grain index.
     pub fn remap(&mut self, index_of: impl Fn(ParticleTag) -> Option<usize>) {
         for (key, ends) in self.keys.iter().zip(self.ends.iter_mut()) {
             if let (Some(a), Some(b)) = (index_of(ParticleTag(key.first())), index_of(ParticleTag(key.second()))) {
                 *ends = [a as u32, b as u32];
             }
         }
+        let mut order: Vec<u32> = (0..self.len() as u32).collect();
+        let ends = &self.ends;
+        order.sort_by_key(|&k| {
+            let [a, b] = ends[k as usize];
+            (a.min(b), a.max(b))
+        });
+        fn apply<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
+            *v = order.iter().map(|&o| v[o as usize]).collect();
+        }
+        apply(&mut self.keys, &order);
+        apply(&mut self.ends, &order);
+        apply(&mut self.bonds, &order);
+        apply(&mut self.stress, &order);
+        let w = self.width;
+        self.history = order
+            .iter()
+            .flat_map(|&o| self.history[o as usize * w..(o as usize + 1) * w].iter().copied())
+            .collect();
+        self.reindex();
     }
 
     /// Every rupture so far, in order.

@@ -15,29 +15,33 @@ fn bond(x: f64) -> Bond {
     Bond::at_rest(&k, 1e-4, 0.0, 1.0, 1.0).expect("valid")
 }
 
+fn at(s: &BondStore, k: PairKey) -> usize {
+    s.find(k).expect("bonded")
+}
+
 fn key(a: u32, b: u32) -> PairKey {
     PairKey::of_tags(ParticleTag(a), ParticleTag(b))
 }
 
 #[test]
-fn store_keeps_key_order_history_and_survives_reordering() {
+fn store_finds_by_key_and_follows_its_grains_through_reordering() {
     let mut s = BondStore::new(1);
     assert!(s.insert(key(3, 4), [3, 4], bond(1.0)));
     assert!(s.insert(key(0, 1), [0, 1], bond(2.0)));
     assert!(!s.insert(key(1, 0), [1, 0], bond(3.0)), "a pair is bonded once");
+    let added = s.extend([(key(1, 2), [1, 2], bond(4.0)), (key(0, 1), [0, 1], bond(5.0))]);
+    assert_eq!(added, 1);
+    assert_eq!(s.len(), 3);
     assert_eq!(
-        s.extend([(key(1, 2), [1, 2], bond(4.0)), (key(0, 1), [0, 1], bond(5.0))]),
-        1
-    );
-    assert_eq!(s.keys(), &[key(0, 1), key(1, 2), key(3, 4)]);
-    assert_eq!(
-        s.bonds()[0].rest_length(),
+        s.bonds()[at(&s, key(0, 1))].rest_length(),
         2.0,
         "the existing bond wins over a duplicate"
     );
-    // grains reversed: tag t now at index 4 - t
+    // grains reversed: tag t now at index 4 - t; bonds follow their grains' order
     s.remap(|t| Some(4 - t.0 as usize));
-    assert_eq!(s.ends(), &[[4, 3], [3, 2], [1, 0]]);
+    assert_eq!(s.ends(), &[[1, 0], [3, 2], [4, 3]]);
+    assert_eq!(s.keys(), &[key(3, 4), key(1, 2), key(0, 1)]);
+    assert_eq!(s.bonds()[at(&s, key(0, 1))].rest_length(), 2.0);
     let event = RuptureEvent {
         time: 1.0,
         key: key(1, 2),
@@ -46,11 +50,13 @@ fn store_keeps_key_order_history_and_survives_reordering() {
         stress: Default::default(),
         load: Default::default(),
     };
-    s.remove(&[(1, event)]);
-    assert_eq!(s.keys(), &[key(0, 1), key(3, 4)]);
+    s.remove(&[(at(&s, key(1, 2)), event)]);
+    assert_eq!(s.keys(), &[key(3, 4), key(0, 1)]);
     assert_eq!(s.history().len(), 2);
+    assert_eq!(s.stresses().len(), 2);
     assert_eq!(s.ruptures(), &[event]);
-    assert_eq!(s.find(key(3, 4)), Some(1));
+    assert_eq!(s.find(key(3, 4)), Some(0));
+    assert!(!s.contains(key(1, 2)));
 }
 
 #[test]

@@ -11,8 +11,7 @@
 
 use glam::DVec3;
 use snow_bond::{
-    Bond, BondEnd, BondForce, BondKinematics, BondModel, BondStiffness, BondStore, BondStress, ContactState,
-    RuptureEvent,
+    Bond, BondEnd, BondForce, BondKinematics, BondModel, BondStiffness, BondStore, ContactState, RuptureEvent,
 };
 use snow_core::{KinematicsMut, PairKey, ParamError, ParticleTag, Particles, StepContext};
 
@@ -45,7 +44,6 @@ struct BondScratch {
 pub(crate) struct BondEngine {
     model: BondModel,
     store: BondStore,
-    stress: Vec<BondStress>,
     broken: Vec<(usize, RuptureEvent)>,
     scratch: BondScratch,
     formed: usize,
@@ -75,7 +73,6 @@ impl BondEngine {
         Self {
             model,
             store: BondStore::new(width),
-            stress: Vec::new(),
             broken: Vec::new(),
             scratch: BondScratch::default(),
             formed: 0,
@@ -88,11 +85,6 @@ impl BondEngine {
 
     pub(crate) fn store(&self) -> &BondStore {
         &self.store
-    }
-
-    /// Peak stresses of each bond in the last pass (store order), Pa.
-    pub(crate) fn stresses(&self) -> &[BondStress] {
-        &self.stress
     }
 
     /// Bonds formed during the run so far.
@@ -112,10 +104,7 @@ impl BondEngine {
         time: f64,
     ) -> Result<bool, ParamError> {
         let (key, ends, bond) = self.make(p, a, b, radius, time)?;
-        let old = self.store.keys().to_vec();
-        let added = self.store.insert(key, ends, bond);
-        self.realign_stress(&old);
-        Ok(added)
+        Ok(self.store.insert(key, ends, bond))
     }
 
     /// Many bonds at once (see [`BondEngine::bond`]); returns how many
@@ -130,10 +119,7 @@ impl BondEngine {
         for &(a, b, r) in pairs {
             new.push(self.make(p, a, b, r, time)?);
         }
-        let old = self.store.keys().to_vec();
-        let added = self.store.extend(new);
-        self.realign_stress(&old);
-        Ok(added)
+        Ok(self.store.extend(new))
     }
 
     fn make(
@@ -159,23 +145,6 @@ impl BondEngine {
         let (m, i) = pair_inertia(p, ia, ib);
         let bond = Bond::at_rest(&pair_kinematics(p, ia, ib), radius, time, m, i)?;
         Ok((PairKey::of_tags(a, b), [ia as u32, ib as u32], bond))
-    }
-
-    /// Keeps each bond's last stress at its new place after bonds were
-    /// added (`old` = the keys before); new bonds start unstressed.
-    fn realign_stress(&mut self, old: &[PairKey]) {
-        let stress = self
-            .store
-            .keys()
-            .iter()
-            .map(|k| {
-                old.binary_search(k)
-                    .ok()
-                    .and_then(|o| self.stress.get(o).copied())
-                    .unwrap_or_default()
-            })
-            .collect();
-        self.stress = stress;
     }
 
     /// Refreshes grain indices after the grains were reordered.
@@ -259,7 +228,7 @@ impl BondEngine {
             for (a, (f, (bond, &[i, j]))) in scratch.out[..n].iter().zip(bonds.iter().zip(ends)).enumerate() {
                 let b = c * BOND_CHUNK + a;
                 let stress = bond.stress(&f.load);
-                self.stress[b] = stress;
+                columns.stress[b] = stress;
                 if let Some(mode) = rupture.check(bond, &f.load, &stress) {
                     let key = columns.keys[b];
                     self.broken.push((
@@ -294,15 +263,6 @@ impl BondEngine {
         if self.broken.is_empty() {
             return false;
         }
-        let mut keep = vec![true; self.stress.len()];
-        for (b, _) in &self.broken {
-            keep[*b] = false;
-        }
-        let mut k = 0;
-        self.stress.retain(|_| {
-            k += 1;
-            keep[k - 1]
-        });
         self.store.remove(&self.broken);
         self.broken.clear();
         true
@@ -329,9 +289,7 @@ impl BondEngine {
             }
         }
         if !new.is_empty() {
-            let old = self.store.keys().to_vec();
             self.formed += self.store.extend(new);
-            self.realign_stress(&old);
         }
         formed
     }

@@ -293,14 +293,13 @@ impl ContactEngine {
         &self.walls
     }
 
-    /// Switches the contact law off for the pairs whose keys are in
-    /// `bonds` (ascending) and on for all others; bonded pairs lose their
-    /// contact history.
-    pub(crate) fn set_bonded(&mut self, bonds: &[PairKey]) {
+    /// Switches the contact law off for the pairs that are `bonded` and on
+    /// for all others; bonded pairs lose their contact history.
+    pub(crate) fn set_bonded(&mut self, bonded: impl Fn(PairKey) -> bool) {
         let w = self.layout.width;
         let (keys, _, _, history) = self.pairs.split_mut();
         self.bonded.clear();
-        self.bonded.extend(keys.iter().map(|k| bonds.binary_search(k).is_ok()));
+        self.bonded.extend(keys.iter().map(|&k| bonded(k)));
         for (row, _) in history.chunks_mut(w).zip(&self.bonded).filter(|(_, &b)| b) {
             row.fill(0.0);
         }

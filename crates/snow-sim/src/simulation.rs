@@ -184,7 +184,7 @@ impl Simulation {
     /// Peak rim stresses of each bond in the last force pass, in the order
     /// of [`Simulation::bonds`], Pa.
     pub fn bond_stresses(&self) -> &[BondStress] {
-        self.bonds.as_ref().map_or(&[], |b| b.stresses())
+        self.bonds.as_ref().map_or(&[], |b| b.store().stresses())
     }
 
     /// Statistics of the last bond pass.
@@ -212,7 +212,8 @@ impl Simulation {
             ));
         };
         let added = engine.bond(&self.particles, a, b, radius, self.time)?;
-        self.engine.set_bonded(engine.store().keys());
+        let store = engine.store();
+        self.engine.set_bonded(|k| store.contains(k));
         Ok(added)
     }
 
@@ -284,7 +285,8 @@ impl Simulation {
                 .rebuild(&self.particles, &self.grid, &self.walls, &self.materials);
         self.lost_history += pairs.dropped_with_history + walls.dropped_with_history;
         if let Some(b) = &self.bonds {
-            self.engine.set_bonded(b.store().keys());
+            let store = b.store();
+            self.engine.set_bonded(|k| store.contains(k));
         }
         for (r, w) in self.wall_reference.iter_mut().zip(&self.walls) {
             *r = w.point();
@@ -357,7 +359,8 @@ impl Simulation {
             }
         }
         if changed {
-            self.engine.set_bonded(b.store().keys());
+            let store = b.store();
+            self.engine.set_bonded(|k| store.contains(k));
         }
     }
 
