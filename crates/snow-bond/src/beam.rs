@@ -1,12 +1,12 @@
 //! The ice neck as an elastic beam.
 
-use glam::DVec3;
 use snow_core::error::{check_non_negative, check_open, check_positive};
 use snow_core::{Material, ParamError, StepContext};
 
+use crate::batch::{measure, DeformationBatch, ForceBatch, KinematicsBatch};
 use crate::bond::Bond;
 use crate::kinematics::BondKinematics;
-use crate::law::{balanced, BondForce, BondLaw, BondLoad, BondStiffness};
+use crate::law::{BondForce, BondLaw, BondStiffness};
 
 /// How a beam bond resists shear.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -192,59 +192,92 @@ impl BeamBond {
         )
     }
 
+    /// Loads of a chunk of bonds: the deformation measure, then the beam
+    /// response, in straight lines over the chunk.
     #[inline(always)]
-    fn kernel(&self, bond: &Bond, k: &BondKinematics) -> BondForce {
-        let (s, inv_1p) = self.constants(bond);
-        let d = bond.deformation(k);
-        let n = d.axis;
-        let c = s.bending * inv_1p;
-        let (near, far) = ((4.0 + s.phi) * c, (2.0 - s.phi) * c);
-        let mut bend_i = -(near * d.bend_i + far * d.bend_j);
-        let mut bend_j = -(far * d.bend_i + near * d.bend_j);
-        let mut tension = s.axial * d.stretch;
-        let mut twist = -s.twisting * d.twist;
-        let energy = 0.5
-            * (s.axial * d.stretch * d.stretch
-                + s.twisting * d.twist * d.twist
-                + near * (d.bend_i.length_squared() + d.bend_j.length_squared())
-                + 2.0 * far * d.bend_i.dot(d.bend_j));
-        let mut extra_force = DVec3::ZERO;
-        let mut extra_torque = DVec3::ZERO;
-        if self.damping_ratio > 0.0 {
-            let z2 = 2.0 * self.damping_ratio;
-            let (m, inertia) = (bond.effective_mass(), bond.effective_inertia());
-            let sep = n * d.length;
-            let spin = 0.5 * (k.i.angular_velocity + k.j.angular_velocity);
-            let v = k.j.velocity - k.i.velocity - spin.cross(sep);
-            let vn = v.dot(n);
-            tension += z2 * (s.axial * m).sqrt() * vn;
-            // shear dashpot acting at the bond centre
-            extra_force = -z2 * (s.shear * m).sqrt() * (v - vn * n);
-            extra_torque = -0.5 * sep.cross(extra_force);
-            let w = k.j.angular_velocity - k.i.angular_velocity;
-            let wn = w.dot(n);
-            twist -= z2 * (s.twisting * inertia).sqrt() * wn;
-            let couple = z2 * (s.bending * inertia).sqrt() * (w - wn * n);
-            bend_i += couple;
-            bend_j -= couple;
-        }
-        let load = BondLoad {
-            axial: tension,
-            shear: 0.0,
-            bending: bend_i.length_squared().max(bend_j.length_squared()).sqrt(),
-            twisting: twist.abs(),
-        };
-        let (force, torque_i, torque_j) = balanced(n, d.length, tension, bend_i, bend_j, twist);
-        let force = force + extra_force;
-        BondForce {
-            force,
-            torque_i: torque_i + extra_torque,
-            torque_j: torque_j + extra_torque,
-            energy,
-            load: BondLoad {
-                shear: (force - force.dot(n) * n).length(),
-                ..load
-            },
+    fn kernel<const N: usize>(&self, bonds: &[Bond], k: &KinematicsBatch<N>, out: &mut ForceBatch<N>) {
+        let mut d = DeformationBatch::<N>::default();
+        measure(bonds, k, &mut d);
+        let n = bonds.len().min(N).min(k.len());
+        let damped = self.damping_ratio > 0.0;
+        let z2 = 2.0 * self.damping_ratio;
+        for b in 0..n {
+            let bond = &bonds[b];
+            let (s, inv_1p) = self.constants(bond);
+            let axis = [d.axis[0][b], d.axis[1][b], d.axis[2][b]];
+            let bi = [d.bend_i[0][b], d.bend_i[1][b], d.bend_i[2][b]];
+            let bj = [d.bend_j[0][b], d.bend_j[1][b], d.bend_j[2][b]];
+            let (stretch, twist, length, inv_length) = (d.stretch[b], d.twist[b], d.length[b], d.inv_length[b]);
+            let c = s.bending * inv_1p;
+            let (near, far) = ((4.0 + s.phi) * c, (2.0 - s.phi) * c);
+            let mut mi = [0.0; 3];
+            let mut mj = [0.0; 3];
+            for a in 0..3 {
+                mi[a] = -(near * bi[a] + far * bj[a]);
+                mj[a] = -(far * bi[a] + near * bj[a]);
+            }
+            let mut tension = s.axial * stretch;
+            let mut twist_moment = -s.twisting * twist;
+            let dot = |u: [f64; 3], v: [f64; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+            out.energy[b] = 0.5
+                * (s.axial * stretch * stretch
+                    + s.twisting * twist * twist
+                    + near * (dot(bi, bi) + dot(bj, bj))
+                    + 2.0 * far * dot(bi, bj));
+            let mut extra_force = [0.0; 3];
+            let mut extra_torque = [0.0; 3];
+            if damped {
+                // dashpots on the objective rates (zero under rigid motion)
+                let (m, inertia) = (bond.effective_mass(), bond.effective_inertia());
+                let sep = [axis[0] * length, axis[1] * length, axis[2] * length];
+                let spin = [0, 1, 2].map(|a| 0.5 * (k.wi[a][b] + k.wj[a][b]));
+                let cross = |u: [f64; 3], v: [f64; 3]| {
+                    [
+                        u[1] * v[2] - u[2] * v[1],
+                        u[2] * v[0] - u[0] * v[2],
+                        u[0] * v[1] - u[1] * v[0],
+                    ]
+                };
+                let rigid = cross(spin, sep);
+                let v = [0, 1, 2].map(|a| k.vj[a][b] - k.vi[a][b] - rigid[a]);
+                let vn = dot(v, axis);
+                tension += z2 * (s.axial * m).sqrt() * vn;
+                let cs = z2 * (s.shear * m).sqrt();
+                extra_force = [0, 1, 2].map(|a| -cs * (v[a] - vn * axis[a]));
+                let lever = cross(sep, extra_force);
+                extra_torque = lever.map(|t| -0.5 * t);
+                let w = [0, 1, 2].map(|a| k.wj[a][b] - k.wi[a][b]);
+                let wn = dot(w, axis);
+                twist_moment -= z2 * (s.twisting * inertia).sqrt() * wn;
+                let cb = z2 * (s.bending * inertia).sqrt();
+                for a in 0..3 {
+                    let couple = cb * (w[a] - wn * axis[a]);
+                    mi[a] += couple;
+                    mj[a] -= couple;
+                }
+            }
+            // the shear force that balances the bending moments over the arm:
+            // ℓ n × F_s = −(M_i + M_j)
+            let wsum = [0, 1, 2].map(|a| -(mi[a] + mj[a]));
+            let shear = [
+                (wsum[1] * axis[2] - wsum[2] * axis[1]) * inv_length,
+                (wsum[2] * axis[0] - wsum[0] * axis[2]) * inv_length,
+                (wsum[0] * axis[1] - wsum[1] * axis[0]) * inv_length,
+            ];
+            let mut force = [0.0; 3];
+            for a in 0..3 {
+                force[a] = -tension * axis[a] + shear[a] + extra_force[a];
+                let t = twist_moment * axis[a];
+                out.force[a][b] = force[a];
+                out.torque_i[a][b] = mi[a] - t + extra_torque[a];
+                out.torque_j[a][b] = mj[a] + t + extra_torque[a];
+            }
+            let fn_ = dot(force, axis);
+            let fs = [0, 1, 2].map(|a| force[a] - fn_ * axis[a]);
+            out.axial[b] = tension;
+            out.shear[b] = dot(fs, fs).sqrt();
+            out.bending[b] = dot(mi, mi).max(dot(mj, mj)).sqrt();
+            out.twisting[b] = twist_moment.abs();
         }
     }
 }
@@ -268,19 +301,21 @@ impl BondLaw for BeamBond {
     }
 
     fn force(&self, bond: &Bond, kinematics: &BondKinematics, _history: &mut [f64], _ctx: &StepContext) -> BondForce {
-        self.kernel(bond, kinematics)
+        let mut k = KinematicsBatch::<1>::new();
+        k.set(0, kinematics);
+        let mut out = ForceBatch::<1>::default();
+        self.kernel(std::slice::from_ref(bond), &k, &mut out);
+        out.get(0)
     }
 
     fn force_batch(
         &self,
         bonds: &[Bond],
-        kinematics: &[BondKinematics],
+        kinematics: &KinematicsBatch,
         _history: &mut [f64],
         _ctx: &StepContext,
-        out: &mut [BondForce],
+        out: &mut ForceBatch,
     ) {
-        for ((b, k), o) in bonds.iter().zip(kinematics).zip(out.iter_mut()) {
-            *o = self.kernel(b, k);
-        }
+        self.kernel(bonds, kinematics, out);
     }
 }

@@ -4,7 +4,8 @@ use glam::{DQuat, DVec3};
 use snow_core::error::{check_finite, check_positive};
 use snow_core::ParamError;
 
-use crate::kinematics::{shortest_rotation, twist_angle, BondDeformation, BondKinematics};
+use crate::batch::{measure, DeformationBatch, KinematicsBatch};
+use crate::kinematics::{BondDeformation, BondKinematics};
 use crate::law::{BondLoad, BondStress};
 
 /// One ice bond (neck) between grains i (lower tag) and j, with the
@@ -173,26 +174,25 @@ impl Bond {
         Ok(())
     }
 
-    /// The deformation of this bond in the state `k`.
-    #[inline]
+    /// Body-frame material axes aᵢ = q₀ᵢ⁻¹ n₀ and aⱼ = q₀ⱼ⁻¹ n₀.
+    #[inline(always)]
+    pub fn attachment(&self) -> [DVec3; 2] {
+        self.attachment
+    }
+
+    /// Reference relative rotation q₀ⱼ⁻¹ q₀ᵢ.
+    #[inline(always)]
+    pub fn reference_twist(&self) -> DQuat {
+        self.reference_twist
+    }
+
+    /// The deformation of this bond in the state `k` (see
+    /// [`crate::batch::measure`], which this calls for one bond).
     pub fn deformation(&self, k: &BondKinematics) -> BondDeformation {
-        let d = k.separation();
-        let length = d.length();
-        let axis = d * (1.0 / length);
-        let e_i = k.i.orientation * self.attachment[0];
-        let e_j = k.j.orientation * self.attachment[1];
-        // relative rotation of j against i, referred to i's rest frame:
-        // q₀ᵢ (qᵢ⁻¹ qⱼ) q₀ⱼ⁻¹ = q₀ᵢ (qᵢ⁻¹ qⱼ q₀ⱼ⁻¹ q₀ᵢ) q₀ᵢ⁻¹; the conjugation by
-        // q₀ᵢ maps the body axis aᵢ onto n₀, so the twist about n₀ is the
-        // twist of the inner product about aᵢ
-        let relative = k.i.orientation.inverse() * k.j.orientation * self.reference_twist;
-        BondDeformation {
-            axis,
-            length,
-            stretch: length - self.rest_length,
-            bend_i: shortest_rotation(axis, e_i),
-            bend_j: shortest_rotation(axis, e_j),
-            twist: twist_angle(relative, self.attachment[0]),
-        }
+        let mut batch = KinematicsBatch::<1>::new();
+        batch.set(0, k);
+        let mut out = DeformationBatch::<1>::default();
+        measure(std::slice::from_ref(self), &batch, &mut out);
+        out.get(0)
     }
 }

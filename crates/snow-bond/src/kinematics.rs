@@ -113,7 +113,7 @@ pub fn shortest_rotation(n: DVec3, e: DVec3) -> DVec3 {
     let c = n.dot(e);
     // angle / sin(angle): a series for small angles avoids sqrt, atan2 and 0/0
     let scale = if s2 < 0.0025 && c > 0.0 {
-        1.0 + s2 * (1.0 / 6.0 + s2 * (3.0 / 40.0 + s2 * (5.0 / 112.0)))
+        angle_over_sine(s2)
     } else if s2 > 0.0 {
         let s = s2.sqrt();
         s.atan2(c) / s
@@ -134,11 +134,23 @@ pub fn twist_angle(q: DQuat, a: DVec3) -> f64 {
         w = -w;
     }
     if x.abs() < 1e-2 * w {
-        // 2 atan(t) for small t = x / w
-        let t = x / w;
-        let t2 = t * t;
-        2.0 * t * (1.0 - t2 * (1.0 / 3.0 - t2 * (1.0 / 5.0 - t2 / 7.0)))
+        twice_atan(x / w)
     } else {
         2.0 * x.atan2(w)
     }
+}
+
+/// Small-angle series of angle / sin(angle) from s² = sin²(angle), for the
+/// shortest rotation; accurate to 1e-12 for s² < 0.0025 and a positive
+/// cosine.
+#[inline(always)]
+pub(crate) fn angle_over_sine(s2: f64) -> f64 {
+    1.0 + s2 * (1.0 / 6.0 + s2 * (3.0 / 40.0 + s2 * (5.0 / 112.0)))
+}
+
+/// Small-angle series of 2 atan(t), accurate to 1e-18 for |t| < 1e-2.
+#[inline(always)]
+pub(crate) fn twice_atan(t: f64) -> f64 {
+    let t2 = t * t;
+    2.0 * t * (1.0 - t2 * (1.0 / 3.0 - t2 * (1.0 / 5.0 - t2 / 7.0)))
 }

@@ -5,6 +5,7 @@ use std::fmt::Debug;
 use glam::DVec3;
 use snow_core::{HistoryField, StepContext};
 
+use crate::batch::{ForceBatch, KinematicsBatch, BATCH};
 use crate::bond::Bond;
 use crate::kinematics::BondKinematics;
 
@@ -110,19 +111,22 @@ pub trait BondLaw: Send + Sync + Debug {
     /// Force and moments of one bond; may update its history slice.
     fn force(&self, bond: &Bond, kinematics: &BondKinematics, history: &mut [f64], ctx: &StepContext) -> BondForce;
 
-    /// Forces of a chunk of bonds: `history` holds `history_len()` values
-    /// per bond, back to back; `out` has one entry per bond.
+    /// Forces of a chunk of at most [`BATCH`] bonds: `kinematics` holds
+    /// their grains' states as arrays, `history` holds `history_len()`
+    /// values per bond, back to back, and `out` receives one entry per bond.
+    /// The provided method calls [`BondLaw::force`] bond by bond.
     fn force_batch(
         &self,
         bonds: &[Bond],
-        kinematics: &[BondKinematics],
+        kinematics: &KinematicsBatch,
         history: &mut [f64],
         ctx: &StepContext,
-        out: &mut [BondForce],
+        out: &mut ForceBatch,
     ) {
         let w = self.history_len();
-        for (k, ((b, kin), o)) in bonds.iter().zip(kinematics).zip(out.iter_mut()).enumerate() {
-            *o = self.force(b, kin, &mut history[k * w..(k + 1) * w], ctx);
+        for (k, b) in bonds.iter().enumerate().take(BATCH) {
+            let f = self.force(b, &kinematics.get(k), &mut history[k * w..(k + 1) * w], ctx);
+            out.set(k, &f);
         }
     }
 }

@@ -12,6 +12,7 @@
 //!
 //! SI units throughout.
 
+pub mod batch;
 pub mod beam;
 pub mod bond;
 pub mod formation;

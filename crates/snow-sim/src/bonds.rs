@@ -4,19 +4,15 @@
 //! neighbour lists: a bond is never dropped by a rebuild, however far its
 //! grains move, and [`BondEngine::remap`] refreshes its grain indices after
 //! the grains are reordered. The force pass runs over chunks of
-//! [`BOND_CHUNK`] bonds with one virtual call of the bond law per chunk, in
+//! [`BATCH`] bonds with one virtual call of the bond law per chunk, in
 //! key order on one thread, so it is deterministic. A bond whose stresses
 //! reach the rupture criterion transmits nothing in that step and is removed
 //! by the lifecycle pass that follows, with its event logged.
 
 use glam::DVec3;
-use snow_bond::{
-    Bond, BondEnd, BondForce, BondKinematics, BondModel, BondStiffness, BondStore, ContactState, RuptureEvent,
-};
+use snow_bond::batch::{ForceBatch, KinematicsBatch, BATCH};
+use snow_bond::{Bond, BondEnd, BondKinematics, BondModel, BondStiffness, BondStore, ContactState, RuptureEvent};
 use snow_core::{KinematicsMut, PairKey, ParamError, ParticleTag, Particles, StepContext};
-
-/// Bonds per chunk of the force pass.
-pub const BOND_CHUNK: usize = 64;
 
 /// What the last bond pass found.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -33,10 +29,11 @@ pub struct BondStats {
     pub max_shear_stress: f64,
 }
 
+/// The arrays a chunk of bonds is computed in (boxed: they are a few kB).
 #[derive(Debug, Default)]
 struct BondScratch {
-    kinematics: Vec<BondKinematics>,
-    out: Vec<BondForce>,
+    kinematics: Box<KinematicsBatch>,
+    out: Box<ForceBatch>,
 }
 
 /// The bonds of a simulation with their laws.
@@ -187,69 +184,57 @@ impl BondEngine {
             ..BondStats::default()
         };
         self.broken.clear();
-        let scratch = &mut self.scratch;
-        scratch.kinematics.resize(BOND_CHUNK, BondKinematics::default());
-        scratch.out.resize(BOND_CHUNK, BondForce::default());
+        let BondScratch { kinematics, out } = &mut self.scratch;
         let velocities = law.uses_velocities();
-        let end = |i: usize| {
-            if velocities {
-                BondEnd {
-                    position: k.position[i],
-                    orientation: k.orientation[i],
-                    velocity: k.velocity[i],
-                    angular_velocity: k.angular_velocity[i],
-                }
-            } else {
-                BondEnd {
-                    position: k.position[i],
-                    orientation: k.orientation[i],
-                    velocity: DVec3::ZERO,
-                    angular_velocity: DVec3::ZERO,
-                }
-            }
-        };
         let mut history_rest: &mut [f64] = columns.history;
-        for (c, (bonds, ends)) in columns
-            .bonds
-            .chunks(BOND_CHUNK)
-            .zip(columns.ends.chunks(BOND_CHUNK))
-            .enumerate()
-        {
+        for (c, (bonds, ends)) in columns.bonds.chunks(BATCH).zip(columns.ends.chunks(BATCH)).enumerate() {
             let n = bonds.len();
             let (history, rest) = std::mem::take(&mut history_rest).split_at_mut(n * w);
             history_rest = rest;
-            for (kin, &[i, j]) in scratch.kinematics.iter_mut().zip(ends) {
-                *kin = BondKinematics {
-                    i: end(i as usize),
-                    j: end(j as usize),
-                };
+            kinematics.set_len(n);
+            for (b, &[i, j]) in ends.iter().enumerate() {
+                for (g, set_i) in [(i as usize, true), (j as usize, false)] {
+                    let end = BondEnd {
+                        position: k.position[g],
+                        orientation: k.orientation[g],
+                        velocity: k.velocity[g],
+                        angular_velocity: k.angular_velocity[g],
+                    };
+                    if set_i {
+                        kinematics.set_i(b, &end, velocities);
+                    } else {
+                        kinematics.set_j(b, &end, velocities);
+                    }
+                }
             }
-            law.force_batch(bonds, &scratch.kinematics[..n], history, ctx, &mut scratch.out[..n]);
-            for (a, (f, (bond, &[i, j]))) in scratch.out[..n].iter().zip(bonds.iter().zip(ends)).enumerate() {
-                let b = c * BOND_CHUNK + a;
-                let stress = bond.stress(&f.load);
-                columns.stress[b] = stress;
-                if let Some(mode) = rupture.check(bond, &f.load, &stress) {
-                    let key = columns.keys[b];
+            law.force_batch(bonds, kinematics, history, ctx, out);
+            for (b, (bond, &[i, j])) in bonds.iter().zip(ends).enumerate() {
+                let at = c * BATCH + b;
+                let load = out.load(b);
+                let stress = bond.stress(&load);
+                columns.stress[at] = stress;
+                if let Some(mode) = rupture.check(bond, &load, &stress) {
+                    let key = columns.keys[at];
                     self.broken.push((
-                        b,
+                        at,
                         RuptureEvent {
                             time: ctx.time,
                             key,
                             grains: [ParticleTag(key.first()), ParticleTag(key.second())],
                             mode,
                             stress,
-                            load: f.load,
+                            load,
                         },
                     ));
                     continue;
                 }
+                let f = DVec3::new(out.force[0][b], out.force[1][b], out.force[2][b]);
                 let (i, j) = (i as usize, j as usize);
-                k.force[i] -= f.force;
-                k.force[j] += f.force;
-                k.torque[i] += f.torque_i;
-                k.torque[j] += f.torque_j;
-                stats.stored_energy += f.energy;
+                k.force[i] -= f;
+                k.force[j] += f;
+                k.torque[i] += DVec3::new(out.torque_i[0][b], out.torque_i[1][b], out.torque_i[2][b]);
+                k.torque[j] += DVec3::new(out.torque_j[0][b], out.torque_j[1][b], out.torque_j[2][b]);
+                stats.stored_energy += out.energy[b];
                 stats.max_tensile_stress = stats.max_tensile_stress.max(stress.tensile);
                 stats.max_shear_stress = stats.max_shear_stress.max(stress.shear);
             }

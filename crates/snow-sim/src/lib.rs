@@ -17,7 +17,7 @@ pub mod output;
 pub mod scene;
 mod simulation;
 
-pub use bonds::{BondStats, BOND_CHUNK};
+pub use bonds::BondStats;
 pub use builder::{SimulationBuilder, TimeStep};
 pub use energy::EnergyReport;
 pub use engine::{ForceStats, CHUNK};
