@@ -133,8 +133,9 @@ fn main() -> Result<(), Error> {
     let n = sim.particles().len();
     let bonds0 = sim.bonds().map_or(0, |b| b.len());
     eprintln!(
-        "{n} grains, {bonds0} bonds ({:.2} per grain), dt = {DT:e} s",
-        2.0 * bonds0 as f64 / n as f64
+        "{n} grains, {bonds0} bonds ({:.2} per grain), {} contact candidates, dt = {DT:e} s",
+        2.0 * bonds0 as f64 / n as f64,
+        sim.pairs().len()
     );
     sim.run(args.settle)?;
     for (w, v) in [(0, PLATEN_SPEED), (1, -PLATEN_SPEED)] {

@@ -304,6 +304,7 @@ fn product(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
 /// The arithmetic runs in straight lines over all bonds (small-angle series
 /// for bending and twist); the few bonds beyond the series' range are then
 /// redone exactly.
+#[allow(clippy::needless_range_loop)] // index loops over parallel arrays vectorise
 pub fn measure<const N: usize>(bonds: &[Bond], k: &KinematicsBatch<N>, out: &mut DeformationBatch<N>) {
     let n = bonds.len().min(N).min(k.len());
     let mut exact = [false; N];

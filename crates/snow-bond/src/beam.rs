@@ -194,6 +194,7 @@ impl BeamBond {
 
     /// Loads of a chunk of bonds: the deformation measure, then the beam
     /// response, in straight lines over the chunk.
+    #[allow(clippy::needless_range_loop)] // index loops over parallel arrays vectorise
     #[inline(always)]
     fn kernel<const N: usize>(&self, bonds: &[Bond], k: &KinematicsBatch<N>, out: &mut ForceBatch<N>) {
         let mut d = DeformationBatch::<N>::default();

@@ -140,7 +140,13 @@ fn process_chunk(
                 }
                 m += 1;
             }
-            None => row.fill(0.0),
+            // most candidates stay apart with empty history: test before
+            // writing (a fill of a few values costs a memset call)
+            None => {
+                if row.iter().any(|&h| h != 0.0) {
+                    row.fill(0.0);
+                }
+            }
         }
     }
     if m == 0 {
