@@ -298,6 +298,17 @@ fn product(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
     ]
 }
 
+/// Bending rotation (n × e) θ/sin θ by its small-angle series, and whether
+/// the series is valid here.
+#[inline(always)]
+fn bend_series(n: [f64; 3], e: [f64; 3]) -> ([f64; 3], bool) {
+    let r = [n[1] * e[2] - n[2] * e[1], n[2] * e[0] - n[0] * e[2], n[0] * e[1] - n[1] * e[0]];
+    let s2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+    let cos = n[0] * e[0] + n[1] * e[1] + n[2] * e[2];
+    let scale = angle_over_sine(s2);
+    ([r[0] * scale, r[1] * scale, r[2] * scale], (s2 < 0.0025) & (cos > 0.0))
+}
+
 /// Deformations of `bonds` (at most `N`) in the states `k`: the one
 /// implementation of the bond deformation measure.
 ///
@@ -307,11 +318,27 @@ fn product(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
 #[allow(clippy::needless_range_loop)] // index loops over parallel arrays vectorise
 pub fn measure<const N: usize>(bonds: &[Bond], k: &KinematicsBatch<N>, out: &mut DeformationBatch<N>) {
     let n = bonds.len().min(N).min(k.len());
+    // the bonds' rest data as arrays, so that the main loop reads arrays only
+    let mut ai = [[0.0; N]; 3];
+    let mut aj = [[0.0; N]; 3];
+    let mut c = [[0.0; N]; 4];
+    let mut rest = [0.0; N];
+    for (b, bond) in bonds.iter().take(n).enumerate() {
+        let [a, e] = bond.attachment();
+        let q = bond.reference_twist();
+        for (d, v) in [a.x, a.y, a.z].into_iter().enumerate() {
+            ai[d][b] = v;
+        }
+        for (d, v) in [e.x, e.y, e.z].into_iter().enumerate() {
+            aj[d][b] = v;
+        }
+        for (d, v) in [q.x, q.y, q.z, q.w].into_iter().enumerate() {
+            c[d][b] = v;
+        }
+        rest[b] = bond.rest_length();
+    }
     let mut exact = [false; N];
     for b in 0..n {
-        let bond = &bonds[b];
-        let [ai, aj] = bond.attachment();
-        let c = bond.reference_twist();
         let d = [
             k.xj[0][b] - k.xi[0][b],
             k.xj[1][b] - k.xi[1][b],
@@ -322,35 +349,27 @@ pub fn measure<const N: usize>(bonds: &[Bond], k: &KinematicsBatch<N>, out: &mut
         let axis = [d[0] * inv, d[1] * inv, d[2] * inv];
         let qi = [k.qi[0][b], k.qi[1][b], k.qi[2][b], k.qi[3][b]];
         let qj = [k.qj[0][b], k.qj[1][b], k.qj[2][b], k.qj[3][b]];
-        let mut ok = true;
-        for (e_body, q, bend) in [(ai, qi, &mut out.bend_i), (aj, qj, &mut out.bend_j)] {
-            let e = rotate(q, [e_body.x, e_body.y, e_body.z]);
-            let r = [
-                axis[1] * e[2] - axis[2] * e[1],
-                axis[2] * e[0] - axis[0] * e[2],
-                axis[0] * e[1] - axis[1] * e[0],
-            ];
-            let s2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-            let cos = axis[0] * e[0] + axis[1] * e[1] + axis[2] * e[2];
-            ok &= s2 < 0.0025 && cos > 0.0;
-            let scale = angle_over_sine(s2);
-            bend[0][b] = r[0] * scale;
-            bend[1][b] = r[1] * scale;
-            bend[2][b] = r[2] * scale;
-        }
+        let a_i = [ai[0][b], ai[1][b], ai[2][b]];
+        let (bend_i, ok_i) = bend_series(axis, rotate(qi, a_i));
+        let (bend_j, ok_j) = bend_series(axis, rotate(qj, [aj[0][b], aj[1][b], aj[2][b]]));
         // twist: relative rotation qᵢ⁻¹ qⱼ q₀ⱼ⁻¹ q₀ᵢ about the body axis aᵢ
-        let rel = product(product([-qi[0], -qi[1], -qi[2], qi[3]], qj), [c.x, c.y, c.z, c.w]);
-        let x = rel[0] * ai.x + rel[1] * ai.y + rel[2] * ai.z;
-        let (x, w) = if rel[3] < 0.0 { (-x, -rel[3]) } else { (x, rel[3]) };
-        ok &= x.abs() < 1e-2 * w;
+        let rel = product(
+            product([-qi[0], -qi[1], -qi[2], qi[3]], qj),
+            [c[0][b], c[1][b], c[2][b], c[3][b]],
+        );
+        let x = rel[0] * a_i[0] + rel[1] * a_i[1] + rel[2] * a_i[2];
+        let sign = if rel[3] < 0.0 { -1.0 } else { 1.0 };
+        let (x, w) = (sign * x, sign * rel[3]);
         out.twist[b] = twice_atan(x / w);
-        out.axis[0][b] = axis[0];
-        out.axis[1][b] = axis[1];
-        out.axis[2][b] = axis[2];
+        for a in 0..3 {
+            out.bend_i[a][b] = bend_i[a];
+            out.bend_j[a][b] = bend_j[a];
+            out.axis[a][b] = axis[a];
+        }
         out.length[b] = length;
         out.inv_length[b] = inv;
-        out.stretch[b] = length - bond.rest_length();
-        exact[b] = !ok;
+        out.stretch[b] = length - rest[b];
+        exact[b] = !(ok_i & ok_j & (x.abs() < 1e-2 * w));
     }
     for b in (0..n).filter(|&b| exact[b]) {
         let (bond, kin) = (&bonds[b], k.get(b));

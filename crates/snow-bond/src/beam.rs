@@ -167,13 +167,14 @@ impl BeamBond {
     /// The stiffness constants of `bond`.
     #[inline]
     pub fn stiffness_of(&self, bond: &Bond) -> BeamStiffness {
-        self.constants(bond).0
+        self.constants(bond.radius(), bond.inv_rest_length()).0
     }
 
-    /// The stiffness constants and 1 / (1 + Φ), with one division.
+    /// The stiffness constants and 1 / (1 + Φ) of a bond of radius `r` (m)
+    /// and inverse rest length `inv_l` (1/m), with one division.
     #[inline(always)]
-    fn constants(&self, bond: &Bond) -> (BeamStiffness, f64) {
-        let (e, inv_l, r) = (self.youngs_modulus, bond.inv_rest_length(), bond.radius());
+    fn constants(&self, r: f64, inv_l: f64) -> (BeamStiffness, f64) {
+        let e = self.youngs_modulus;
         let r2 = r * r;
         let a = std::f64::consts::PI * r2;
         let i = 0.25 * a * r2;
@@ -193,18 +194,51 @@ impl BeamBond {
     }
 
     /// Loads of a chunk of bonds: the deformation measure, then the beam
-    /// response, in straight lines over the chunk.
-    #[allow(clippy::needless_range_loop)] // index loops over parallel arrays vectorise
+    /// response in straight lines over the chunk.
     #[inline(always)]
     fn kernel<const N: usize>(&self, bonds: &[Bond], k: &KinematicsBatch<N>, out: &mut ForceBatch<N>) {
         let mut d = DeformationBatch::<N>::default();
         measure(bonds, k, &mut d);
+        if self.damping_ratio > 0.0 {
+            self.response::<N, true>(bonds, k, &d, out);
+        } else {
+            self.response::<N, false>(bonds, k, &d, out);
+        }
+    }
+
+    #[allow(clippy::needless_range_loop)] // index loops over parallel arrays vectorise
+    #[inline(always)]
+    fn response<const N: usize, const DAMPED: bool>(
+        &self,
+        bonds: &[Bond],
+        k: &KinematicsBatch<N>,
+        d: &DeformationBatch<N>,
+        out: &mut ForceBatch<N>,
+    ) {
         let n = bonds.len().min(N).min(k.len());
-        let damped = self.damping_ratio > 0.0;
+        let mut radius = [0.0; N];
+        let mut inv_l = [0.0; N];
+        let mut mass = [0.0; N];
+        let mut inertia = [0.0; N];
+        for (b, bond) in bonds.iter().take(n).enumerate() {
+            radius[b] = bond.radius();
+            inv_l[b] = bond.inv_rest_length();
+            if DAMPED {
+                mass[b] = bond.effective_mass();
+                inertia[b] = bond.effective_inertia();
+            }
+        }
         let z2 = 2.0 * self.damping_ratio;
+        let dot = |u: [f64; 3], v: [f64; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+        let cross = |u: [f64; 3], v: [f64; 3]| {
+            [
+                u[1] * v[2] - u[2] * v[1],
+                u[2] * v[0] - u[0] * v[2],
+                u[0] * v[1] - u[1] * v[0],
+            ]
+        };
         for b in 0..n {
-            let bond = &bonds[b];
-            let (s, inv_1p) = self.constants(bond);
+            let (s, inv_1p) = self.constants(radius[b], inv_l[b]);
             let axis = [d.axis[0][b], d.axis[1][b], d.axis[2][b]];
             let bi = [d.bend_i[0][b], d.bend_i[1][b], d.bend_i[2][b]];
             let bj = [d.bend_j[0][b], d.bend_j[1][b], d.bend_j[2][b]];
@@ -219,7 +253,6 @@ impl BeamBond {
             }
             let mut tension = s.axial * stretch;
             let mut twist_moment = -s.twisting * twist;
-            let dot = |u: [f64; 3], v: [f64; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
             out.energy[b] = 0.5
                 * (s.axial * stretch * stretch
                     + s.twisting * twist * twist
@@ -227,30 +260,22 @@ impl BeamBond {
                     + 2.0 * far * dot(bi, bj));
             let mut extra_force = [0.0; 3];
             let mut extra_torque = [0.0; 3];
-            if damped {
+            if DAMPED {
                 // dashpots on the objective rates (zero under rigid motion)
-                let (m, inertia) = (bond.effective_mass(), bond.effective_inertia());
                 let sep = [axis[0] * length, axis[1] * length, axis[2] * length];
                 let spin = [0, 1, 2].map(|a| 0.5 * (k.wi[a][b] + k.wj[a][b]));
-                let cross = |u: [f64; 3], v: [f64; 3]| {
-                    [
-                        u[1] * v[2] - u[2] * v[1],
-                        u[2] * v[0] - u[0] * v[2],
-                        u[0] * v[1] - u[1] * v[0],
-                    ]
-                };
                 let rigid = cross(spin, sep);
                 let v = [0, 1, 2].map(|a| k.vj[a][b] - k.vi[a][b] - rigid[a]);
                 let vn = dot(v, axis);
-                tension += z2 * (s.axial * m).sqrt() * vn;
-                let cs = z2 * (s.shear * m).sqrt();
+                tension += z2 * (s.axial * mass[b]).sqrt() * vn;
+                let cs = z2 * (s.shear * mass[b]).sqrt();
                 extra_force = [0, 1, 2].map(|a| -cs * (v[a] - vn * axis[a]));
-                let lever = cross(sep, extra_force);
-                extra_torque = lever.map(|t| -0.5 * t);
+                // the shear dashpot acts at the bond centre
+                extra_torque = cross(sep, extra_force).map(|t| -0.5 * t);
                 let w = [0, 1, 2].map(|a| k.wj[a][b] - k.wi[a][b]);
                 let wn = dot(w, axis);
-                twist_moment -= z2 * (s.twisting * inertia).sqrt() * wn;
-                let cb = z2 * (s.bending * inertia).sqrt();
+                twist_moment -= z2 * (s.twisting * inertia[b]).sqrt() * wn;
+                let cb = z2 * (s.bending * inertia[b]).sqrt();
                 for a in 0..3 {
                     let couple = cb * (w[a] - wn * axis[a]);
                     mi[a] += couple;
@@ -259,22 +284,22 @@ impl BeamBond {
             }
             // the shear force that balances the bending moments over the arm:
             // ℓ n × F_s = −(M_i + M_j)
-            let wsum = [0, 1, 2].map(|a| -(mi[a] + mj[a]));
-            let shear = [
-                (wsum[1] * axis[2] - wsum[2] * axis[1]) * inv_length,
-                (wsum[2] * axis[0] - wsum[0] * axis[2]) * inv_length,
-                (wsum[0] * axis[1] - wsum[1] * axis[0]) * inv_length,
-            ];
+            let wsum = [-(mi[0] + mj[0]), -(mi[1] + mj[1]), -(mi[2] + mj[2])];
+            let shear = cross(wsum, axis);
             let mut force = [0.0; 3];
             for a in 0..3 {
-                force[a] = -tension * axis[a] + shear[a] + extra_force[a];
+                force[a] = -tension * axis[a] + shear[a] * inv_length + extra_force[a];
                 let t = twist_moment * axis[a];
                 out.force[a][b] = force[a];
                 out.torque_i[a][b] = mi[a] - t + extra_torque[a];
                 out.torque_j[a][b] = mj[a] + t + extra_torque[a];
             }
             let fn_ = dot(force, axis);
-            let fs = [0, 1, 2].map(|a| force[a] - fn_ * axis[a]);
+            let fs = [
+                force[0] - fn_ * axis[0],
+                force[1] - fn_ * axis[1],
+                force[2] - fn_ * axis[2],
+            ];
             out.axial[b] = tension;
             out.shear[b] = dot(fs, fs).sqrt();
             out.bending[b] = dot(mi, mi).max(dot(mj, mj)).sqrt();
