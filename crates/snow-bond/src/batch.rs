@@ -302,7 +302,11 @@ fn product(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
 /// the series is valid here.
 #[inline(always)]
 fn bend_series(n: [f64; 3], e: [f64; 3]) -> ([f64; 3], bool) {
-    let r = [n[1] * e[2] - n[2] * e[1], n[2] * e[0] - n[0] * e[2], n[0] * e[1] - n[1] * e[0]];
+    let r = [
+        n[1] * e[2] - n[2] * e[1],
+        n[2] * e[0] - n[0] * e[2],
+        n[0] * e[1] - n[1] * e[0],
+    ];
     let s2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
     let cos = n[0] * e[0] + n[1] * e[1] + n[2] * e[2];
     let scale = angle_over_sine(s2);

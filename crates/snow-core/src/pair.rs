@@ -149,6 +149,14 @@ impl PairStore {
         &self.history[k * self.width..(k + 1) * self.width]
     }
 
+    /// Appends a pair with zeroed history (the caller keeps keys unique).
+    pub fn push(&mut self, key: PairKey, first: u32, second: u32) {
+        self.keys.push(key);
+        self.first.push(first);
+        self.second.push(second);
+        self.history.extend(std::iter::repeat(0.0).take(self.width));
+    }
+
     /// Index of the pair with `key`, if present (linear in the number of
     /// pairs; meant for tests and observers, not the step loop).
     pub fn find(&self, key: PairKey) -> Option<usize> {

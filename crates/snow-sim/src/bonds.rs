@@ -1,11 +1,13 @@
 //! Bond bookkeeping and the bond force pass.
 //!
-//! Bonds live in a [`BondStore`] in pair-key order, independent of the
-//! neighbour lists: a bond is never dropped by a rebuild, however far its
-//! grains move, and [`BondEngine::remap`] refreshes its grain indices after
-//! the grains are reordered. The force pass runs over chunks of
-//! [`BATCH`] bonds with one virtual call of the bond law per chunk, in
-//! key order on one thread, so it is deterministic. A bond whose stresses
+//! Bonds live in a [`BondStore`], independent of the neighbour lists: a
+//! bond is never dropped by a rebuild, however far its grains move, and
+//! [`BondEngine::remap`] refreshes its grain indices after the grains are
+//! reordered (and puts the bonds in the order of their grains). Bonded pairs
+//! are no contact candidates; a broken bond's pair becomes one again. The
+//! force pass runs over chunks of [`BATCH`] bonds with one virtual call of
+//! the bond law per chunk, in store order on one thread, so it is
+//! deterministic. A bond whose stresses
 //! reach the rupture criterion transmits nothing in that step and is removed
 //! by the lifecycle pass that follows, with its event logged.
 
@@ -243,33 +245,37 @@ impl BondEngine {
         stats
     }
 
-    /// Removes the bonds that broke in the last pass. Returns true if any did.
-    pub(crate) fn remove_broken(&mut self) -> bool {
+    /// Removes the bonds that broke in the last pass and returns their keys
+    /// with the dense indices of their grains (lower tag first).
+    pub(crate) fn remove_broken(&mut self) -> Vec<(PairKey, [u32; 2])> {
         if self.broken.is_empty() {
-            return false;
+            return Vec::new();
         }
+        let ends = self.store.ends();
+        let removed = self.broken.iter().map(|(b, e)| (e.key, ends[*b])).collect();
         self.store.remove(&self.broken);
         self.broken.clear();
-        true
+        removed
     }
 
-    /// Asks the formation rule about each sustained contact and bonds the
-    /// pairs it accepts. Returns the keys of the new bonds.
-    pub(crate) fn form(&mut self, p: &Particles, contacts: &[ContactState], time: f64) -> Vec<PairKey> {
+    /// Asks the formation rule about each sustained contact (with its
+    /// candidate index) and bonds the pairs it accepts. Returns the candidate
+    /// indices of the new bonds.
+    pub(crate) fn form(&mut self, p: &Particles, contacts: &[(usize, ContactState)], time: f64) -> Vec<usize> {
         let Some(rule) = self.model.formation() else {
             return Vec::new();
         };
         let mut formed = Vec::new();
         let mut new = Vec::new();
-        for c in contacts {
-            if self.store.find(c.key).is_some() {
+        for (pair, c) in contacts {
+            if self.store.contains(c.key) {
                 continue;
             }
             if let Some(r) = rule.bond_radius(c) {
                 let (a, b) = (ParticleTag(c.key.first()), ParticleTag(c.key.second()));
                 if let Ok(made) = self.make(p, a, b, r, time) {
                     new.push(made);
-                    formed.push(c.key);
+                    formed.push(*pair);
                 }
             }
         }

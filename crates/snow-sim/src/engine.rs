@@ -299,21 +299,31 @@ impl ContactEngine {
         &self.walls
     }
 
-    /// Switches the contact law off for the pairs that are `bonded` and on
-    /// for all others; bonded pairs lose their contact history.
-    pub(crate) fn set_bonded(&mut self, bonded: impl Fn(PairKey) -> bool) {
+    /// Switches the contact law off for the candidate `pair` (just bonded)
+    /// until the next rebuild leaves it out; its contact history is cleared.
+    pub(crate) fn mark_bonded(&mut self, pair: usize) {
         let w = self.layout.width;
-        let (keys, _, _, history) = self.pairs.split_mut();
-        self.bonded.clear();
-        self.bonded.extend(keys.iter().map(|&k| bonded(k)));
-        for (row, _) in history.chunks_mut(w).zip(&self.bonded).filter(|(_, &b)| b) {
-            row.fill(0.0);
+        if let Some(flag) = self.bonded.get_mut(pair) {
+            *flag = true;
+            self.pairs.history_mut()[pair * w..(pair + 1) * w].fill(0.0);
+        }
+    }
+
+    /// Makes the grains at dense indices `a` (lower tag) and `b` a contact
+    /// candidate again (after their bond broke), with fresh history.
+    pub(crate) fn add_candidate(&mut self, key: PairKey, a: u32, b: u32, material: u32) {
+        self.pairs.push(key, a, b);
+        self.pair_material.push(material);
+        self.bonded.push(false);
+        if let Some(last) = self.partitions.last_mut() {
+            last.pairs.end = self.pairs.len();
         }
     }
 
     /// The touching, unbonded grain pairs that have been in contact for at
-    /// least `min_duration` s (empty unless contact ages are kept).
-    pub(crate) fn sustained_contacts(&self, p: &Particles, min_duration: f64, out: &mut Vec<ContactState>) {
+    /// least `min_duration` s (empty unless contact ages are kept), with
+    /// their candidate index.
+    pub(crate) fn sustained_contacts(&self, p: &Particles, min_duration: f64, out: &mut Vec<(usize, ContactState)>) {
         out.clear();
         let Some(age) = self.layout.age else {
             return;
@@ -328,24 +338,29 @@ impl ContactEngine {
             let (i, j) = (self.pairs.first()[k] as usize, self.pairs.second()[k] as usize);
             let (ri, rj) = (p.radius()[i], p.radius()[j]);
             let distance = (p.position[j] - p.position[i]).length();
-            out.push(ContactState {
-                key: self.pairs.keys()[k],
-                radii: [ri, rj],
-                distance,
-                overlap: ri + rj - distance,
-                duration,
-            });
+            out.push((
+                k,
+                ContactState {
+                    key: self.pairs.keys()[k],
+                    radii: [ri, rj],
+                    distance,
+                    overlap: ri + rj - distance,
+                    duration,
+                },
+            ));
         }
     }
 
     /// Refreshes the candidate lists from a freshly built grid, keeping the
     /// history of every pair that stays a candidate.
+    /// Bonded pairs (`bonded(key)`) are left out: the bond carries them.
     pub(crate) fn rebuild(
         &mut self,
         particles: &Particles,
         grid: &NeighbourGrid,
         walls: &[Wall],
         materials: &MaterialTable,
+        bonded: impl Fn(PairKey) -> bool,
     ) -> (MergeReport, MergeReport) {
         let tags = particles.tag();
         let mat = particles.material();
@@ -359,6 +374,7 @@ impl ContactEngine {
         let mut keyed: Vec<(usize, PairKey, u32, u32)> = self
             .candidates
             .iter()
+            .filter(|&&[i, j]| !bonded(PairKey::of_tags(tags[i as usize], tags[j as usize])))
             .map(|&[i, j]| {
                 let (a, b) = if tags[i as usize] <= tags[j as usize] {
                     (i, j)

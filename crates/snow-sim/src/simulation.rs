@@ -6,8 +6,8 @@ use glam::DVec3;
 use snow_bond::{BondModel, BondStore, BondStress, ContactState, RuptureEvent};
 use snow_contact::ContactModel;
 use snow_core::{
-    Domain, MaterialTable, MergeReport, MotionKind, NeighbourGrid, PairStore, ParamError, ParticleTag, Particles,
-    StepContext, Wall,
+    Domain, MaterialTable, MergeReport, MotionKind, NeighbourGrid, PairKey, PairStore, ParamError, ParticleTag,
+    Particles, StepContext, Wall,
 };
 use snow_integrate::{InstabilityError, Integrator, LocalDamping, StabilityMonitor};
 
@@ -59,7 +59,7 @@ pub struct Simulation {
     pub(crate) bonds: Option<BondEngine>,
     pub(crate) bond_stats: BondStats,
     pub(crate) loads: Vec<PointLoad>,
-    pub(crate) sustained: Vec<ContactState>,
+    pub(crate) sustained: Vec<(usize, ContactState)>,
 }
 
 /// A constant external force and moment on one grain.
@@ -212,8 +212,9 @@ impl Simulation {
             ));
         };
         let added = engine.bond(&self.particles, a, b, radius, self.time)?;
-        let store = engine.store();
-        self.engine.set_bonded(|k| store.contains(k));
+        if let Some(pair) = self.engine.pairs().find(PairKey::of_tags(a, b)) {
+            self.engine.mark_bonded(pair);
+        }
         Ok(added)
     }
 
@@ -280,14 +281,12 @@ impl Simulation {
             }
         }
         self.grid.build(&self.particles.position, self.particles.radius());
+        let bonds = &self.bonds;
+        let bonded = |k| bonds.as_ref().is_some_and(|b| b.store().contains(k));
         let (pairs, walls): (MergeReport, MergeReport) =
             self.engine
-                .rebuild(&self.particles, &self.grid, &self.walls, &self.materials);
+                .rebuild(&self.particles, &self.grid, &self.walls, &self.materials, bonded);
         self.lost_history += pairs.dropped_with_history + walls.dropped_with_history;
-        if let Some(b) = &self.bonds {
-            let store = b.store();
-            self.engine.set_bonded(|k| store.contains(k));
-        }
         for (r, w) in self.wall_reference.iter_mut().zip(&self.walls) {
             *r = w.point();
         }
@@ -349,18 +348,20 @@ impl Simulation {
         let Some(b) = &mut self.bonds else {
             return;
         };
-        let mut changed = b.remove_broken();
+        let material = self.particles.material();
+        for (key, [a, c]) in b.remove_broken() {
+            let pair = self.materials.pair_index(material[a as usize], material[c as usize]);
+            self.engine.add_candidate(key, a, c, pair);
+        }
         if let Some(rule) = b.model().formation() {
             let min = rule.min_duration();
             self.engine
                 .sustained_contacts(&self.particles, min, &mut self.sustained);
             if !self.sustained.is_empty() {
-                changed |= !b.form(&self.particles, &self.sustained, self.time).is_empty();
+                for pair in b.form(&self.particles, &self.sustained, self.time) {
+                    self.engine.mark_bonded(pair);
+                }
             }
-        }
-        if changed {
-            let store = b.store();
-            self.engine.set_bonded(|k| store.contains(k));
         }
     }
 

@@ -172,3 +172,56 @@ fn pressed_grains_bond_after_the_formation_time_and_carry_tension() {
     );
     assert_eq!(sim.bonds().expect("bonds").len(), 1);
 }
+
+/// Two overlapping grains bonded at rest, the free one twisted by a torque
+/// until the bond breaks in shear: from the next step on the pair is a
+/// contact again, and the Walton–Braun law pushes them apart with its
+/// loading force k₁ δ (fresh history; no contact force while the bond held).
+#[test]
+fn a_broken_bond_hands_its_pair_back_to_the_contact_law() {
+    let overlap = 2e-6;
+    let materials = MaterialTable::single(Material::ICE).expect("valid");
+    let mut p = Particles::new();
+    p.add(
+        ParticleSpec::new(DVec3::ZERO, R).with_motion(MotionKind::Fixed),
+        &materials,
+    )
+    .expect("valid");
+    let tag = p
+        .add(
+            ParticleSpec::new(DVec3::new(2.0 * R - overlap, 0.0, 0.0), R),
+            &materials,
+        )
+        .expect("valid");
+    let k1 = 1.0e5;
+    let rupture = MaxStress::new(SIGMA_T, TAU_C).expect("valid");
+    let mut sim = SimulationBuilder::new(p, materials, contact())
+        .bonds(BondModel::new(Box::new(BeamBond::ice())).with_rupture(Box::new(rupture)))
+        .bond_touching(1.0, RB / R)
+        .build()
+        .expect("valid scene");
+    assert_eq!(sim.bonds().expect("bonds").len(), 1);
+    // twice the torque the bond can carry
+    let torque = 2.0 * TAU_C * PI * RB.powi(3) / 2.0;
+    sim.set_load(tag, DVec3::ZERO, DVec3::new(torque, 0.0, 0.0))
+        .expect("valid");
+    while sim.ruptures().is_empty() {
+        sim.step().expect("stable");
+        assert_eq!(sim.force_stats().grain_contacts, 0, "no contact force while bonded");
+        assert!(sim.time() < 1e-2, "the bond never broke");
+    }
+    assert_eq!(sim.ruptures()[0].mode, RuptureMode::Shear);
+    sim.step().expect("stable");
+    assert_eq!(sim.force_stats().grain_contacts, 1);
+    let (x, _, _) = state(&sim, 1);
+    let delta = 2.0 * R - x.x;
+    let f = sim.particles().force[idx(&sim, 1)];
+    eprintln!("contact force after rupture {:e} N, k1 delta = {:e} N", f.x, k1 * delta);
+    assert!(
+        rel(f.x, k1 * delta) < 1e-6,
+        "contact force {:e} N vs {:e} N",
+        f.x,
+        k1 * delta
+    );
+    assert!(rel(delta, overlap) < 0.05, "the grains stayed in place while bonded");
+}
