@@ -1,10 +1,11 @@
 //! Trajectories are bitwise identical for 1 and 2 threads (and 3), through
-//! neighbour rebuilds, spatial reordering, walls and history.
+//! neighbour rebuilds, spatial reordering, walls and history, and with bonds
+//! that break and hand their pairs back to the contact law.
 
 use snow_dem::prelude::*;
 use snow_dem::sim::scene::{jittered_lattice, SplitMix64};
 
-fn run(threads: usize) -> (Vec<[u64; 3]>, Vec<[u64; 3]>, u64) {
+fn run(threads: usize, bonded: bool) -> (Vec<[u64; 3]>, Vec<[u64; 3]>, u64, usize) {
     let r = 0.5e-3;
     let materials = MaterialTable::single(Material::ICE).expect("valid");
     let mut grains = Particles::new();
@@ -20,7 +21,16 @@ fn run(threads: usize) -> (Vec<[u64; 3]>, Vec<[u64; 3]>, u64) {
         Box::new(WaltonBraun::from_restitution(1.0e5, 0.5).expect("valid")),
         Box::new(CoulombSpring::new(2.0 / 7.0 * 1.0e5).expect("valid")),
     );
-    let mut sim = SimulationBuilder::new(grains, materials, model)
+    let mut builder = SimulationBuilder::new(grains, materials, model);
+    if bonded {
+        // k_n ≈ 1e5 N/m necks of half the grain radius, weak enough to break
+        let law = BeamBond::new(5.2e8, 0.3).expect("valid");
+        let rupture = MaxStress::new(1.0e6, 1.0e6).expect("valid");
+        builder = builder
+            .bonds(BondModel::new(Box::new(law)).with_rupture(Box::new(rupture)))
+            .bond_touching(1.05, 0.5);
+    }
+    let mut sim = builder
         .walls(
             Domain::new(DVec3::splat(-0.001), DVec3::new(0.031, 0.031, 0.05))
                 .expect("valid")
@@ -30,8 +40,19 @@ fn run(threads: usize) -> (Vec<[u64; 3]>, Vec<[u64; 3]>, u64) {
         .threads(threads)
         .build()
         .expect("valid");
-    sim.run(400).expect("stable");
+    sim.run(200).expect("stable");
+    if bonded {
+        // a rebuild with reordering while bonds hold and break
+        sim.refresh();
+    }
+    sim.run(200).expect("stable");
     assert!(sim.rebuilds() > 1, "the run must rebuild the neighbour lists");
+    if bonded {
+        let broken = sim.ruptures().len();
+        let left = sim.bonds().map_or(0, |b| b.len());
+        eprintln!("{broken} bonds broke, {left} left, {} rebuilds", sim.rebuilds());
+        assert!(broken > 100 && left > 1000, "{broken} bonds broke, {left} left");
+    }
     let p = sim.particles();
     let mut by_tag: Vec<(u32, [u64; 3], [u64; 3])> = (0..p.len())
         .map(|i| {
@@ -48,16 +69,26 @@ fn run(threads: usize) -> (Vec<[u64; 3]>, Vec<[u64; 3]>, u64) {
         by_tag.iter().map(|t| t.1).collect(),
         by_tag.iter().map(|t| t.2).collect(),
         sim.rebuilds(),
+        sim.ruptures().len(),
     )
 }
 
 #[test]
 fn one_two_and_three_threads_give_identical_bits() {
-    let one = run(1);
-    let two = run(2);
+    let one = run(1, false);
+    let two = run(2, false);
     assert_eq!(one.2, two.2);
     assert!(one.0 == two.0, "positions differ between 1 and 2 threads");
     assert!(one.1 == two.1, "angular velocities differ between 1 and 2 threads");
-    let three = run(3);
+    let three = run(3, false);
     assert!(one.0 == three.0 && one.1 == three.1, "3 threads differ");
+}
+
+#[test]
+fn breaking_bonds_give_identical_bits_for_one_and_two_threads() {
+    let one = run(1, true);
+    let two = run(2, true);
+    assert_eq!((one.2, one.3), (two.2, two.3));
+    assert!(one.0 == two.0, "positions differ between 1 and 2 threads");
+    assert!(one.1 == two.1, "angular velocities differ between 1 and 2 threads");
 }
