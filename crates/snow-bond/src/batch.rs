@@ -324,17 +324,13 @@ pub fn measure<const N: usize>(bonds: &[Bond], k: &KinematicsBatch<N>, out: &mut
     let n = bonds.len().min(N).min(k.len());
     // the bonds' rest data as arrays, so that the main loop reads arrays only
     let mut ai = [[0.0; N]; 3];
-    let mut aj = [[0.0; N]; 3];
     let mut c = [[0.0; N]; 4];
     let mut rest = [0.0; N];
     for (b, bond) in bonds.iter().take(n).enumerate() {
-        let [a, e] = bond.attachment();
+        let a = bond.attachment_i();
         let q = bond.reference_twist();
         for (d, v) in [a.x, a.y, a.z].into_iter().enumerate() {
             ai[d][b] = v;
-        }
-        for (d, v) in [e.x, e.y, e.z].into_iter().enumerate() {
-            aj[d][b] = v;
         }
         for (d, v) in [q.x, q.y, q.z, q.w].into_iter().enumerate() {
             c[d][b] = v;
@@ -354,13 +350,13 @@ pub fn measure<const N: usize>(bonds: &[Bond], k: &KinematicsBatch<N>, out: &mut
         let qi = [k.qi[0][b], k.qi[1][b], k.qi[2][b], k.qi[3][b]];
         let qj = [k.qj[0][b], k.qj[1][b], k.qj[2][b], k.qj[3][b]];
         let a_i = [ai[0][b], ai[1][b], ai[2][b]];
+        let c_b = [c[0][b], c[1][b], c[2][b], c[3][b]];
+        // aⱼ = c aᵢ
+        let a_j = rotate(c_b, a_i);
         let (bend_i, ok_i) = bend_series(axis, rotate(qi, a_i));
-        let (bend_j, ok_j) = bend_series(axis, rotate(qj, [aj[0][b], aj[1][b], aj[2][b]]));
+        let (bend_j, ok_j) = bend_series(axis, rotate(qj, a_j));
         // twist: relative rotation qᵢ⁻¹ qⱼ q₀ⱼ⁻¹ q₀ᵢ about the body axis aᵢ
-        let rel = product(
-            product([-qi[0], -qi[1], -qi[2], qi[3]], qj),
-            [c[0][b], c[1][b], c[2][b], c[3][b]],
-        );
+        let rel = product(product([-qi[0], -qi[1], -qi[2], qi[3]], qj), c_b);
         let x = rel[0] * a_i[0] + rel[1] * a_i[1] + rel[2] * a_i[2];
         let sign = if rel[3] < 0.0 { -1.0 } else { 1.0 };
         let (x, w) = (sign * x, sign * rel[3]);

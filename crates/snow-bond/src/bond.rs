@@ -1,7 +1,7 @@
 //! The state of one bond, fixed at its birth.
 
 use glam::{DQuat, DVec3};
-use snow_core::error::{check_finite, check_positive};
+use snow_core::error::check_positive;
 use snow_core::ParamError;
 
 use crate::batch::{measure, DeformationBatch, KinematicsBatch};
@@ -9,45 +9,66 @@ use crate::kinematics::{BondDeformation, BondKinematics};
 use crate::law::{BondLoad, BondStress};
 
 /// One ice bond (neck) between grains i (lower tag) and j, with the
-/// geometry it was born with.
+/// geometry it was born with: what a bond law reads every step.
 ///
 /// The rest state is what the grains looked like at bonding: the rest
 /// length L (centre distance, m), the axis n₀ and both grains' orientations
-/// q₀ᵢ, q₀ⱼ. From these the bond keeps, in each grain's body frame, the
-/// material axis aᵢ = q₀ᵢ⁻¹ n₀ and aⱼ = q₀ⱼ⁻¹ n₀, and the reference
-/// relative rotation q₀ⱼ⁻¹ q₀ᵢ, so rotations are measured in total, never
-/// summed from increments. Pair constants (effective mass and moment of
-/// inertia) are also fixed at birth.
+/// q₀ᵢ, q₀ⱼ (kept in full, with the time of bonding, as the bond's
+/// [`BondOrigin`]). From these the bond keeps the material axis of grain i
+/// in its body frame, aᵢ = q₀ᵢ⁻¹ n₀, and the reference relative rotation
+/// c = q₀ⱼ⁻¹ q₀ᵢ (so aⱼ = q₀ⱼ⁻¹ n₀ = c aᵢ): rotations are measured in total,
+/// never summed from increments. Pair constants (effective mass and moment
+/// of inertia) are also fixed at birth.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Bond {
     radius: f64,
     inv_radius: f64,
     rest_length: f64,
     inv_rest_length: f64,
-    rest_axis: DVec3,
-    rest_orientation: [DQuat; 2],
-    attachment: [DVec3; 2],
+    attachment: DVec3,
     reference_twist: DQuat,
-    born_at: f64,
     effective_mass: f64,
     effective_inertia: f64,
 }
 
+/// Where and when a bond was born: its rest axis, both grains' orientations
+/// at bonding and the time (cold data, kept beside the bonds in the store).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BondOrigin {
+    /// Bond axis at bonding (unit, i to j).
+    pub axis: DVec3,
+    /// Orientations of grains i and j at bonding.
+    pub orientation: [DQuat; 2],
+    /// Time of bonding, s.
+    pub time: f64,
+}
+
+impl BondOrigin {
+    /// The origin of a bond made in the state `kinematics` at time `time` (s).
+    pub fn of(kinematics: &BondKinematics, time: f64) -> Self {
+        Self {
+            axis: kinematics.separation().normalize_or_zero(),
+            orientation: [
+                kinematics.i.orientation.normalize(),
+                kinematics.j.orientation.normalize(),
+            ],
+            time,
+        }
+    }
+}
+
 impl Bond {
     /// A bond of radius `radius` (m) between two grains in the state
-    /// `kinematics`, at rest in that state, born at time `time` (s).
-    /// `effective_mass` (kg) and `effective_inertia` (kg m²) are those of the
-    /// pair, 1/(1/mᵢ + 1/mⱼ) and likewise for the moments of inertia (used
-    /// by bond damping and stability estimates).
+    /// `kinematics`, at rest in that state. `effective_mass` (kg) and
+    /// `effective_inertia` (kg m²) are those of the pair, 1/(1/mᵢ + 1/mⱼ)
+    /// and likewise for the moments of inertia (used by bond damping).
     pub fn at_rest(
         kinematics: &BondKinematics,
         radius: f64,
-        time: f64,
         effective_mass: f64,
         effective_inertia: f64,
     ) -> Result<Self, ParamError> {
         check_positive("bond radius", radius, "m")?;
-        check_finite("bond birth time", time)?;
         check_positive("bond effective mass", effective_mass, "kg")?;
         check_positive("bond effective moment of inertia", effective_inertia, "kg m^2")?;
         let d = kinematics.separation();
@@ -70,11 +91,8 @@ impl Bond {
             inv_radius: 1.0 / radius,
             rest_length,
             inv_rest_length: 1.0 / rest_length,
-            rest_axis: n,
-            rest_orientation: [qi, qj],
-            attachment: [qi.inverse() * n, qj.inverse() * n],
+            attachment: qi.inverse() * n,
             reference_twist: qj.inverse() * qi,
-            born_at: time,
             effective_mass,
             effective_inertia,
         })
@@ -108,26 +126,6 @@ impl Bond {
             tensile: load.axial * inv_a + load.bending * r_over_i,
             shear: load.shear * inv_a + 0.5 * load.twisting * r_over_i,
         }
-    }
-
-    /// Bond axis at bonding (unit, i to j).
-    pub fn rest_axis(&self) -> DVec3 {
-        self.rest_axis
-    }
-
-    /// Orientations of grains i and j at bonding.
-    pub fn rest_orientation(&self) -> [DQuat; 2] {
-        self.rest_orientation
-    }
-
-    /// Time of bonding, s.
-    pub fn born_at(&self) -> f64 {
-        self.born_at
-    }
-
-    /// Age at time `time` (s), s.
-    pub fn age(&self, time: f64) -> f64 {
-        time - self.born_at
     }
 
     /// Effective mass of the pair, kg.
@@ -174,9 +172,15 @@ impl Bond {
         Ok(())
     }
 
-    /// Body-frame material axes aᵢ = q₀ᵢ⁻¹ n₀ and aⱼ = q₀ⱼ⁻¹ n₀.
+    /// Body-frame material axes aᵢ = q₀ᵢ⁻¹ n₀ and aⱼ = q₀ⱼ⁻¹ n₀ = c aᵢ.
     #[inline(always)]
     pub fn attachment(&self) -> [DVec3; 2] {
+        [self.attachment, self.reference_twist * self.attachment]
+    }
+
+    /// Body-frame material axis of grain i, aᵢ = q₀ᵢ⁻¹ n₀.
+    #[inline(always)]
+    pub fn attachment_i(&self) -> DVec3 {
         self.attachment
     }
 

@@ -24,7 +24,7 @@ pub mod store;
 pub mod testing;
 
 pub use beam::{BeamBond, BeamStiffness, ShearDeformation};
-pub use bond::Bond;
+pub use bond::{Bond, BondOrigin};
 pub use formation::{BondFormation, ContactState, SustainedContact};
 pub use kinematics::{BondDeformation, BondEnd, BondKinematics};
 pub use law::{balanced, BondForce, BondLaw, BondLoad, BondStiffness, BondStress};

@@ -2,7 +2,7 @@
 
 use snow_core::{PairKey, ParticleTag};
 
-use crate::bond::Bond;
+use crate::bond::{Bond, BondOrigin};
 use crate::law::BondStress;
 use crate::rupture::RuptureEvent;
 
@@ -36,6 +36,7 @@ pub struct BondStore {
     keys: Vec<PairKey>,
     ends: Vec<[u32; 2]>,
     bonds: Vec<Bond>,
+    origins: Vec<BondOrigin>,
     history: Vec<f64>,
     stress: Vec<BondStress>,
     width: usize,
@@ -88,6 +89,11 @@ impl BondStore {
         &mut self.bonds
     }
 
+    /// Where and when each bond was born (rest axis, rest orientations, time).
+    pub fn origins(&self) -> &[BondOrigin] {
+        &self.origins
+    }
+
     /// History of all bonds, `width()` values each.
     pub fn history(&self) -> &[f64] {
         &self.history
@@ -133,19 +139,19 @@ impl BondStore {
         self.by_key.sort_unstable_by_key(|&k| keys[k as usize]);
     }
 
-    /// Adds `bond` for `key` between the grains at dense indices `ends`
-    /// (lower tag first) with zeroed history. Returns false, changing
-    /// nothing, if the pair is already bonded.
-    pub fn insert(&mut self, key: PairKey, ends: [u32; 2], bond: Bond) -> bool {
-        self.extend([(key, ends, bond)]) == 1
+    /// Adds `bond` (born at `origin`) for `key` between the grains at dense
+    /// indices `ends` (lower tag first) with zeroed history. Returns false,
+    /// changing nothing, if the pair is already bonded.
+    pub fn insert(&mut self, key: PairKey, ends: [u32; 2], bond: Bond, origin: BondOrigin) -> bool {
+        self.extend([(key, ends, bond, origin)]) == 1
     }
 
     /// Adds many bonds at once, each with zeroed history; pairs already
     /// bonded (or repeated) are skipped. Returns how many were added.
-    pub fn extend(&mut self, new: impl IntoIterator<Item = (PairKey, [u32; 2], Bond)>) -> usize {
+    pub fn extend(&mut self, new: impl IntoIterator<Item = (PairKey, [u32; 2], Bond, BondOrigin)>) -> usize {
         let before = self.len();
         let mut seen: Vec<PairKey> = Vec::new();
-        for (key, ends, bond) in new {
+        for (key, ends, bond, origin) in new {
             if self.contains(key) {
                 continue;
             }
@@ -153,6 +159,7 @@ impl BondStore {
             self.keys.push(key);
             self.ends.push(ends);
             self.bonds.push(bond);
+            self.origins.push(origin);
             self.history.extend(std::iter::repeat(0.0).take(self.width));
             self.stress.push(BondStress::default());
         }
@@ -181,6 +188,7 @@ impl BondStore {
         filter(&mut self.keys, keep, 1);
         filter(&mut self.ends, keep, 1);
         filter(&mut self.bonds, keep, 1);
+        filter(&mut self.origins, keep, 1);
         filter(&mut self.stress, keep, 1);
         if self.width > 0 {
             filter(&mut self.history, keep, self.width);
@@ -222,6 +230,7 @@ impl BondStore {
         apply(&mut self.keys, &order);
         apply(&mut self.ends, &order);
         apply(&mut self.bonds, &order);
+        apply(&mut self.origins, &order);
         apply(&mut self.stress, &order);
         let w = self.width;
         self.history = order

@@ -76,7 +76,7 @@ impl BondCase {
     /// exchanged.
     pub fn bond(&self, swapped: bool) -> Bond {
         let rest = if swapped { self.rest.swapped() } else { self.rest };
-        match Bond::at_rest(&rest, self.radius, 0.0, self.effective_mass, self.effective_inertia) {
+        match Bond::at_rest(&rest, self.radius, self.effective_mass, self.effective_inertia) {
             Ok(b) => b,
             // the strategy only yields valid bonds
             Err(e) => unreachable!("invalid bond case: {e}"),

@@ -20,7 +20,7 @@ fn rest() -> BondKinematics {
 }
 
 fn bond() -> Bond {
-    Bond::at_rest(&rest(), RB, 0.0, 2.4e-7, 2.4e-14).expect("valid bond")
+    Bond::at_rest(&rest(), RB, 2.4e-7, 2.4e-14).expect("valid bond")
 }
 
 fn load(law: &BeamBond, k: &BondKinematics) -> snow_bond::BondForce {
@@ -141,10 +141,10 @@ fn bad_parameters_are_rejected_with_their_range() {
     assert!(e.to_string().contains("(-1, 0.5)"), "{e}");
     assert!(BeamBond::new(-1.0, 0.3).is_err());
     assert!(BeamBond::ice().with_damping(-0.1).is_err());
-    assert!(Bond::at_rest(&rest(), -1.0, 0.0, 1.0, 1.0).is_err());
+    assert!(Bond::at_rest(&rest(), -1.0, 1.0, 1.0).is_err());
     let mut same = rest();
     same.j.position = same.i.position;
-    assert!(Bond::at_rest(&same, RB, 0.0, 1.0, 1.0).is_err());
+    assert!(Bond::at_rest(&same, RB, 1.0, 1.0).is_err());
 }
 
 /// Laws with a deliberate defect each, to show the kit catches them.
@@ -152,13 +152,14 @@ mod defective {
     use super::*;
     use snow_bond::{BondForce, BondStiffness};
 
-    /// A spring along the rest axis: not objective (a rigid rotation loads it).
+    /// An axial spring with a dashpot on the plain velocity difference: not
+    /// objective (a rigid spin loads it).
     #[derive(Debug)]
-    pub struct FixedAxisSpring;
+    pub struct PlainDashpot;
 
-    impl BondLaw for FixedAxisSpring {
+    impl BondLaw for PlainDashpot {
         fn name(&self) -> &'static str {
-            "FixedAxisSpring"
+            "PlainDashpot"
         }
         fn stiffness(&self, _bond: &Bond) -> BondStiffness {
             BondStiffness {
@@ -167,10 +168,11 @@ mod defective {
             }
         }
         fn force(&self, bond: &Bond, k: &BondKinematics, _h: &mut [f64], _c: &StepContext) -> BondForce {
-            let stretch = (k.separation() - bond.rest_axis() * bond.rest_length()).dot(bond.rest_axis());
+            let d = bond.deformation(k);
+            let damping = 1e-2 * (k.j.velocity - k.i.velocity);
             BondForce {
-                force: -1e5 * stretch * bond.rest_axis(),
-                energy: 0.5 * 1e5 * stretch * stretch,
+                force: -1e5 * d.stretch * d.axis - damping,
+                energy: 0.5 * 1e5 * d.stretch * d.stretch,
                 ..BondForce::default()
             }
         }
@@ -192,9 +194,8 @@ mod defective {
         }
         fn force(&self, bond: &Bond, k: &BondKinematics, _h: &mut [f64], _c: &StepContext) -> BondForce {
             let d = bond.deformation(k);
-            let [q0i, q0j] = bond.rest_orientation();
-            let e_i = k.i.orientation * (q0i.inverse() * bond.rest_axis());
-            let e_j = k.j.orientation * (q0j.inverse() * bond.rest_axis());
+            let [ai, aj] = bond.attachment();
+            let (e_i, e_j) = (k.i.orientation * ai, k.j.orientation * aj);
             let offset = d.length * (d.axis - 0.5 * (e_i + e_j));
             BondForce {
                 force: -1e5 * (d.stretch * d.axis + offset),
@@ -207,7 +208,7 @@ mod defective {
 
 #[test]
 fn the_kit_catches_defective_laws() {
-    let e = check_bond_law(&defective::FixedAxisSpring, 64).expect_err("not objective");
+    let e = check_bond_law(&defective::PlainDashpot, 64).expect_err("not objective");
     assert!(e.message.contains("rigid"), "{e}");
     let e = check_bond_law(&defective::UnbalancedShear, 64).expect_err("unbalanced");
     assert!(e.message.contains("balance"), "{e}");

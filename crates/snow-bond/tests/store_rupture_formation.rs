@@ -2,17 +2,22 @@
 
 use glam::{DQuat, DVec3};
 use snow_bond::{
-    Bond, BondEnd, BondFormation, BondKinematics, BondLoad, BondStore, ContactState, MaxStress, MohrCoulomb,
-    RuptureCriterion, RuptureEvent, RuptureMode, SustainedContact,
+    Bond, BondEnd, BondFormation, BondKinematics, BondLoad, BondOrigin, BondStore, ContactState, MaxStress,
+    MohrCoulomb, RuptureCriterion, RuptureEvent, RuptureMode, SustainedContact,
 };
 use snow_core::{PairKey, ParticleTag};
 
-fn bond(x: f64) -> Bond {
+fn bond(x: f64) -> (Bond, BondOrigin) {
     let k = BondKinematics {
         i: BondEnd::at_rest(DVec3::ZERO, DQuat::IDENTITY),
         j: BondEnd::at_rest(DVec3::new(x, 0.0, 0.0), DQuat::IDENTITY),
     };
-    Bond::at_rest(&k, 1e-4, 0.0, 1.0, 1.0).expect("valid")
+    (Bond::at_rest(&k, 1e-4, 1.0, 1.0).expect("valid"), BondOrigin::of(&k, x))
+}
+
+fn with(key: PairKey, ends: [u32; 2], x: f64) -> (PairKey, [u32; 2], Bond, BondOrigin) {
+    let (b, o) = bond(x);
+    (key, ends, b, o)
 }
 
 fn at(s: &BondStore, k: PairKey) -> usize {
@@ -26,10 +31,13 @@ fn key(a: u32, b: u32) -> PairKey {
 #[test]
 fn store_finds_by_key_and_follows_its_grains_through_reordering() {
     let mut s = BondStore::new(1);
-    assert!(s.insert(key(3, 4), [3, 4], bond(1.0)));
-    assert!(s.insert(key(0, 1), [0, 1], bond(2.0)));
-    assert!(!s.insert(key(1, 0), [1, 0], bond(3.0)), "a pair is bonded once");
-    let added = s.extend([(key(1, 2), [1, 2], bond(4.0)), (key(0, 1), [0, 1], bond(5.0))]);
+    let (b, o) = bond(1.0);
+    assert!(s.insert(key(3, 4), [3, 4], b, o));
+    let (b, o) = bond(2.0);
+    assert!(s.insert(key(0, 1), [0, 1], b, o));
+    let (b, o) = bond(3.0);
+    assert!(!s.insert(key(1, 0), [1, 0], b, o), "a pair is bonded once");
+    let added = s.extend([with(key(1, 2), [1, 2], 4.0), with(key(0, 1), [0, 1], 5.0)]);
     assert_eq!(added, 1);
     assert_eq!(s.len(), 3);
     assert_eq!(
@@ -42,6 +50,7 @@ fn store_finds_by_key_and_follows_its_grains_through_reordering() {
     assert_eq!(s.ends(), &[[1, 0], [3, 2], [4, 3]]);
     assert_eq!(s.keys(), &[key(3, 4), key(1, 2), key(0, 1)]);
     assert_eq!(s.bonds()[at(&s, key(0, 1))].rest_length(), 2.0);
+    assert_eq!(s.origins()[at(&s, key(0, 1))].time, 2.0, "origins follow their bonds");
     let event = RuptureEvent {
         time: 1.0,
         key: key(1, 2),
@@ -62,7 +71,7 @@ fn store_finds_by_key_and_follows_its_grains_through_reordering() {
 #[test]
 fn max_stress_names_the_mode() {
     let c = MaxStress::new(1e6, 2e6).expect("valid");
-    let b = bond(1e-3);
+    let b = bond(1e-3).0;
     let stress = |axial: f64, twisting: f64| BondLoad {
         axial,
         twisting,
@@ -82,7 +91,7 @@ fn max_stress_names_the_mode() {
 #[test]
 fn mohr_coulomb_strengthens_under_compression() {
     let c = MohrCoulomb::new(1e6, 0.5, 1e6).expect("valid");
-    let b = bond(1e-3);
+    let b = bond(1e-3).0;
     let a = b.area();
     let shear = |axial: f64| BondLoad {
         axial,

@@ -13,7 +13,10 @@
 
 use glam::DVec3;
 use snow_bond::batch::{ForceBatch, KinematicsBatch, BATCH};
-use snow_bond::{Bond, BondEnd, BondKinematics, BondModel, BondStiffness, BondStore, ContactState, RuptureEvent};
+use snow_bond::{
+    Bond, BondEnd, BondKinematics, BondModel, BondOrigin, BondStiffness, BondStore, ContactState, RuptureEvent,
+};
+use snow_core::error::check_finite;
 use snow_core::{KinematicsMut, PairKey, ParamError, ParticleTag, Particles, StepContext};
 
 /// What the last bond pass found.
@@ -102,8 +105,8 @@ impl BondEngine {
         radius: f64,
         time: f64,
     ) -> Result<bool, ParamError> {
-        let (key, ends, bond) = self.make(p, a, b, radius, time)?;
-        Ok(self.store.insert(key, ends, bond))
+        let (key, ends, bond, origin) = self.make(p, a, b, radius, time)?;
+        Ok(self.store.insert(key, ends, bond, origin))
     }
 
     /// Many bonds at once (see [`BondEngine::bond`]); returns how many
@@ -128,7 +131,7 @@ impl BondEngine {
         b: ParticleTag,
         radius: f64,
         time: f64,
-    ) -> Result<(PairKey, [u32; 2], Bond), ParamError> {
+    ) -> Result<(PairKey, [u32; 2], Bond, BondOrigin), ParamError> {
         let (a, b) = if a <= b { (a, b) } else { (b, a) };
         if a == b {
             return Err(ParamError::Inconsistent(format!("grain {} cannot bond to itself", a.0)));
@@ -142,8 +145,11 @@ impl BondEngine {
         };
         let (ia, ib) = (index(a)?, index(b)?);
         let (m, i) = pair_inertia(p, ia, ib);
-        let bond = Bond::at_rest(&pair_kinematics(p, ia, ib), radius, time, m, i)?;
-        Ok((PairKey::of_tags(a, b), [ia as u32, ib as u32], bond))
+        let kinematics = pair_kinematics(p, ia, ib);
+        let bond = Bond::at_rest(&kinematics, radius, m, i)?;
+        check_finite("bond birth time", time)?;
+        let origin = BondOrigin::of(&kinematics, time);
+        Ok((PairKey::of_tags(a, b), [ia as u32, ib as u32], bond, origin))
     }
 
     /// Refreshes grain indices after the grains were reordered.

@@ -183,11 +183,12 @@ fn bonded_block_is_linear_and_below_its_voigt_estimate() {
         .bonds()
         .iter()
         .zip(store.ends())
-        .filter_map(|(bond, &[i, j])| {
+        .zip(store.origins())
+        .filter_map(|((bond, &[i, j]), origin)| {
             let mid = 0.5 * (p.position[i as usize] + p.position[j as usize]);
             (mid.z > z_lo && mid.z < z_hi).then(|| {
                 let s = law.stiffness_of(bond);
-                (bond.rest_axis(), bond.rest_length(), s.axial, s.shear)
+                (origin.axis, bond.rest_length(), s.axial, s.shear)
             })
         })
         .collect();
