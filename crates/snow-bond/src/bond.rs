@@ -22,9 +22,7 @@ use crate::law::{BondLoad, BondStress};
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Bond {
     radius: f64,
-    inv_radius: f64,
     rest_length: f64,
-    inv_rest_length: f64,
     attachment: DVec3,
     reference_twist: DQuat,
     effective_mass: f64,
@@ -88,9 +86,7 @@ impl Bond {
         );
         Ok(Self {
             radius,
-            inv_radius: 1.0 / radius,
             rest_length,
-            inv_rest_length: 1.0 / rest_length,
             attachment: qi.inverse() * n,
             reference_twist: qj.inverse() * qi,
             effective_mass,
@@ -113,15 +109,16 @@ impl Bond {
     /// 1 / L, 1/m.
     #[inline]
     pub fn inv_rest_length(&self) -> f64 {
-        self.inv_rest_length
+        1.0 / self.rest_length
     }
 
     /// Peak rim stresses under `load` (see [`BondLoad::stress`]), Pa.
     #[inline]
     pub fn stress(&self, load: &BondLoad) -> BondStress {
         // 1/A = 1/(π r²), r/I = 4/(π r³), r/J = 2/(π r³)
-        let inv_a = std::f64::consts::FRAC_1_PI * self.inv_radius * self.inv_radius;
-        let r_over_i = 4.0 * inv_a * self.inv_radius;
+        let inv_r = 1.0 / self.radius;
+        let inv_a = std::f64::consts::FRAC_1_PI * inv_r * inv_r;
+        let r_over_i = 4.0 * inv_a * inv_r;
         BondStress {
             tensile: load.axial * inv_a + load.bending * r_over_i,
             shear: load.shear * inv_a + 0.5 * load.twisting * r_over_i,
@@ -161,14 +158,12 @@ impl Bond {
     /// Changes the bond radius (e.g. by sintering), m.
     pub fn set_radius(&mut self, radius: f64) -> Result<(), ParamError> {
         self.radius = check_positive("bond radius", radius, "m")?;
-        self.inv_radius = 1.0 / radius;
         Ok(())
     }
 
     /// Changes the rest length (e.g. by creep), m.
     pub fn set_rest_length(&mut self, rest_length: f64) -> Result<(), ParamError> {
         self.rest_length = check_positive("bond rest length", rest_length, "m")?;
-        self.inv_rest_length = 1.0 / rest_length;
         Ok(())
     }
 

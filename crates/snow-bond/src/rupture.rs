@@ -5,6 +5,7 @@ use std::fmt::Debug;
 use snow_core::error::{check_open, check_positive};
 use snow_core::{PairKey, ParamError, ParticleTag};
 
+use crate::batch::ForceBatch;
 use crate::bond::Bond;
 use crate::law::{BondLoad, BondStress};
 
@@ -65,6 +66,24 @@ pub trait RuptureCriterion: Send + Sync + Debug {
     /// The failure mode if `bond` breaks under `load` (with the peak rim
     /// stresses `stress`), otherwise `None`.
     fn check(&self, bond: &Bond, load: &BondLoad, stress: &BondStress) -> Option<RuptureMode>;
+
+    /// Checks a chunk of bonds with loads `loads` and stresses `stress`,
+    /// appending (index in the chunk, mode) of each bond that breaks to
+    /// `broken`, in order. Built-in criteria override it with a loop free of
+    /// virtual calls.
+    fn check_batch(
+        &self,
+        bonds: &[Bond],
+        loads: &ForceBatch,
+        stress: &[BondStress],
+        broken: &mut Vec<(usize, RuptureMode)>,
+    ) {
+        for (k, (bond, s)) in bonds.iter().zip(stress).enumerate() {
+            if let Some(mode) = self.check(bond, &loads.load(k), s) {
+                broken.push((k, mode));
+            }
+        }
+    }
 }
 
 /// Ice tensile strength σ_t(T) = 0.996 + 0.0459 (273.15 − T) MPa
@@ -135,6 +154,20 @@ impl RuptureCriterion for MaxStress {
             stress.shear >= self.shear_strength,
         )
     }
+
+    fn check_batch(
+        &self,
+        bonds: &[Bond],
+        loads: &ForceBatch,
+        stress: &[BondStress],
+        broken: &mut Vec<(usize, RuptureMode)>,
+    ) {
+        for (k, s) in stress.iter().enumerate().take(bonds.len()) {
+            if let Some(mode) = self.check(&bonds[k], &loads.load(k), s) {
+                broken.push((k, mode));
+            }
+        }
+    }
 }
 
 /// `MohrCoulomb`: shear strength that grows with compression, with a
@@ -201,4 +234,6 @@ impl RuptureCriterion for Unbreakable {
     fn check(&self, _bond: &Bond, _load: &BondLoad, _stress: &BondStress) -> Option<RuptureMode> {
         None
     }
+
+    fn check_batch(&self, _: &[Bond], _: &ForceBatch, _: &[BondStress], _: &mut Vec<(usize, RuptureMode)>) {}
 }

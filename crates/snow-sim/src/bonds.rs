@@ -15,6 +15,7 @@ use glam::DVec3;
 use snow_bond::batch::{ForceBatch, KinematicsBatch, BATCH};
 use snow_bond::{
     Bond, BondEnd, BondKinematics, BondModel, BondOrigin, BondStiffness, BondStore, ContactState, RuptureEvent,
+    RuptureMode,
 };
 use snow_core::error::check_finite;
 use snow_core::{KinematicsMut, PairKey, ParamError, ParticleTag, Particles, StepContext};
@@ -39,6 +40,7 @@ pub struct BondStats {
 struct BondScratch {
     kinematics: Box<KinematicsBatch>,
     out: Box<ForceBatch>,
+    broken: Vec<(usize, RuptureMode)>,
 }
 
 /// The bonds of a simulation with their laws.
@@ -192,7 +194,11 @@ impl BondEngine {
             ..BondStats::default()
         };
         self.broken.clear();
-        let BondScratch { kinematics, out } = &mut self.scratch;
+        let BondScratch {
+            kinematics,
+            out,
+            broken,
+        } = &mut self.scratch;
         let velocities = law.uses_velocities();
         let mut history_rest: &mut [f64] = columns.history;
         for (c, (bonds, ends)) in columns.bonds.chunks(BATCH).zip(columns.ends.chunks(BATCH)).enumerate() {
@@ -216,22 +222,26 @@ impl BondEngine {
                 }
             }
             law.force_batch(bonds, kinematics, history, ctx, out);
-            for (b, (bond, &[i, j])) in bonds.iter().zip(ends).enumerate() {
-                let at = c * BATCH + b;
-                let load = out.load(b);
-                let stress = bond.stress(&load);
-                columns.stress[at] = stress;
-                if let Some(mode) = rupture.check(bond, &load, &stress) {
-                    let key = columns.keys[at];
+            let base = c * BATCH;
+            let stress = &mut columns.stress[base..base + n];
+            for (b, (s, bond)) in stress.iter_mut().zip(bonds).enumerate() {
+                *s = bond.stress(&out.load(b));
+            }
+            broken.clear();
+            rupture.check_batch(bonds, out, stress, broken);
+            let mut next_broken = broken.iter().peekable();
+            for (b, &[i, j]) in ends.iter().enumerate() {
+                if let Some(&(_, mode)) = next_broken.next_if(|(k, _)| *k == b) {
+                    let key = columns.keys[base + b];
                     self.broken.push((
-                        at,
+                        base + b,
                         RuptureEvent {
                             time: ctx.time,
                             key,
                             grains: [ParticleTag(key.first()), ParticleTag(key.second())],
                             mode,
-                            stress,
-                            load,
+                            stress: stress[b],
+                            load: out.load(b),
                         },
                     ));
                     continue;
@@ -243,8 +253,8 @@ impl BondEngine {
                 k.torque[i] += DVec3::new(out.torque_i[0][b], out.torque_i[1][b], out.torque_i[2][b]);
                 k.torque[j] += DVec3::new(out.torque_j[0][b], out.torque_j[1][b], out.torque_j[2][b]);
                 stats.stored_energy += out.energy[b];
-                stats.max_tensile_stress = stats.max_tensile_stress.max(stress.tensile);
-                stats.max_shear_stress = stats.max_shear_stress.max(stress.shear);
+                stats.max_tensile_stress = stats.max_tensile_stress.max(stress[b].tensile);
+                stats.max_shear_stress = stats.max_shear_stress.max(stress[b].shear);
             }
         }
         stats.broke = self.broken.len();
