@@ -327,6 +327,9 @@ pub fn measure<const N: usize>(bonds: &[Bond], k: &KinematicsBatch<N>, out: &mut
     let mut c = [[0.0; N]; 4];
     let mut rest = [0.0; N];
     for (b, bond) in bonds.iter().take(n).enumerate() {
+        // scalar loads: vectorised, this transpose becomes gather
+        // instructions, which cost more than the whole kernel saves
+        let bond = std::hint::black_box(bond);
         let a = bond.attachment_i();
         let q = bond.reference_twist();
         for (d, v) in [a.x, a.y, a.z].into_iter().enumerate() {

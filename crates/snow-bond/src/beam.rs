@@ -221,6 +221,8 @@ impl BeamBond {
         let mut mass = [0.0; N];
         let mut inertia = [0.0; N];
         for (b, bond) in bonds.iter().take(n).enumerate() {
+            // scalar loads, not gathers (see `measure`)
+            let bond = std::hint::black_box(bond);
             radius[b] = bond.radius();
             inv_l[b] = bond.inv_rest_length();
             if DAMPED {
