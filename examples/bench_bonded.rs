@@ -13,9 +13,9 @@
 //! for a neck as wide as the grain (r_b = r, E = k_n L / (π r²) at L = 2r)
 //! and its strength 0.25 N / (π r²) in tension and shear; contacts are
 //! linear springs k_n = 1e5 N/m, k_t = 2/7 k_n, μ = 0.3, no viscous damping.
-//! Without `--packing` an equivalent sample is built: a jittered cubic
-//! lattice clipped to the cylinder with the same grain count and about the
-//! same bonds per grain. Like the peer, it runs `--settle` untimed steps
+//! Without `--packing` a similar sample is built: a jittered cubic lattice
+//! clipped to the cylinder (10,130 grains, 5.14 bonds per grain; its
+//! columns along the axis make it stiffer than the random packing). Like the peer, it runs `--settle` untimed steps
 //! with the platens at rest, then times `--steps` steps. The last line is
 //! `particle_steps_per_s=<value> bond_steps_per_s=<value>`.
 
@@ -78,8 +78,7 @@ fn read_packing(path: &Path) -> Result<Vec<(DVec3, f64)>, Error> {
     Ok(out)
 }
 
-/// A jittered lattice clipped to the cylinder D = 20 mm, H = 40 mm with
-/// about the peer's 11,584 grains.
+/// A jittered lattice clipped to the cylinder D = 20 mm, H = 40 mm.
 fn equivalent_sample() -> Vec<(DVec3, f64)> {
     let (radius, height) = (0.01, 0.04);
     let spacing = 1.027e-3;

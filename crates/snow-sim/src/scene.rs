@@ -45,7 +45,8 @@ pub fn jittered_lattice(
     let mut rng = SplitMix64::new(seed);
     let n_axis = |lo: f64, hi: f64| (((hi - lo - 2.0 * radius) / spacing).floor() as usize) + 1;
     let (nx, ny) = (n_axis(min.x, max.x), n_axis(min.y, max.y));
-    let mut out = Vec::with_capacity(count);
+    let layers = ((max.z - min.z) / spacing).max(0.0).min(1e9) as usize + 1;
+    let mut out = Vec::with_capacity(count.min(nx.saturating_mul(ny).saturating_mul(layers)));
     let mut layer = 0;
     while out.len() < count {
         let z = min.z + radius + layer as f64 * spacing;
