@@ -82,7 +82,7 @@ pub struct BondStiffness {
 /// [`BondLaw::force`] is the law; [`BondLaw::force_batch`] is what the
 /// engine calls once per chunk of bonds, and built-in laws override it with
 /// a tight loop over the same kernel. A law must return balanced loads
-/// (see [`BondForce`]); [`crate::testing::check_bond_law`] (feature
+/// (see [`BondForce`]); `testing::check_bond_law` (feature
 /// `testing`) checks that and the other invariants for any law.
 pub trait BondLaw: Send + Sync + Debug {
     /// Name of the law, e.g. `"BeamBond"`.

@@ -8,7 +8,7 @@
 //! [`MohrCoulomb`]); a [`BondFormation`] rule freezes touching grains
 //! together ([`SustainedContact`]). [`BondModel`] composes the three and
 //! [`BondStore`] holds the bonds of a scene. With the feature `testing`,
-//! [`testing`] checks any bond law for the invariants every law must keep.
+//! `testing` checks any bond law for the invariants every law must keep.
 //!
 //! SI units throughout.
 

@@ -18,7 +18,7 @@ pub struct EnergyReport {
     pub rotational: f64,
     /// Gravitational potential energy −Σ m g·x of the free grains, J.
     pub potential: f64,
-    /// Elastic energy stored in the contacts, J.
+    /// Elastic energy stored in the contacts and bonds, J.
     pub stored: f64,
     /// Work done on the grains by moving walls since the start, J.
     pub wall_work: f64,

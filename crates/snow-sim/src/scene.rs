@@ -45,7 +45,13 @@ pub fn jittered_lattice(
     let mut rng = SplitMix64::new(seed);
     let n_axis = |lo: f64, hi: f64| (((hi - lo - 2.0 * radius) / spacing).floor() as usize) + 1;
     let (nx, ny) = (n_axis(min.x, max.x), n_axis(min.y, max.y));
-    let layers = ((max.z - min.z) / spacing).max(0.0).min(1e9) as usize + 1;
+    // capacity only: at most this many layers fit (a NaN extent gives one)
+    let extent = (max.z - min.z) / spacing;
+    let layers = if extent.is_finite() {
+        extent.clamp(0.0, 1e9) as usize + 1
+    } else {
+        1
+    };
     let mut out = Vec::with_capacity(count.min(nx.saturating_mul(ny).saturating_mul(layers)));
     let mut layer = 0;
     while out.len() < count {
