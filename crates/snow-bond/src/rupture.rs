@@ -69,8 +69,8 @@ pub trait RuptureCriterion: Send + Sync + Debug {
 
     /// Checks a chunk of bonds with loads `loads` and stresses `stress`,
     /// appending (index in the chunk, mode) of each bond that breaks to
-    /// `broken`, in order. Built-in criteria override it with a loop free of
-    /// virtual calls.
+    /// `broken`, in order. One virtual call per chunk: the provided method is
+    /// compiled for each criterion, so its calls of `check` are direct.
     fn check_batch(
         &self,
         bonds: &[Bond],
@@ -153,20 +153,6 @@ impl RuptureCriterion for MaxStress {
             stress.tensile >= self.tensile_strength,
             stress.shear >= self.shear_strength,
         )
-    }
-
-    fn check_batch(
-        &self,
-        bonds: &[Bond],
-        loads: &ForceBatch,
-        stress: &[BondStress],
-        broken: &mut Vec<(usize, RuptureMode)>,
-    ) {
-        for (k, s) in stress.iter().enumerate().take(bonds.len()) {
-            if let Some(mode) = self.check(&bonds[k], &loads.load(k), s) {
-                broken.push((k, mode));
-            }
-        }
     }
 }
 

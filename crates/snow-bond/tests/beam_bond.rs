@@ -152,6 +152,12 @@ mod defective {
     use super::*;
     use snow_bond::{BondForce, BondStiffness};
 
+    /// A 1e5 N/m spring, no rotational stiffness.
+    const SPRING: BondStiffness = BondStiffness {
+        translational: 1e5,
+        rotational: 0.0,
+    };
+
     /// An axial spring with a dashpot on the plain velocity difference: not
     /// objective (a rigid spin loads it).
     #[derive(Debug)]
@@ -162,10 +168,7 @@ mod defective {
             "PlainDashpot"
         }
         fn stiffness(&self, _bond: &Bond) -> BondStiffness {
-            BondStiffness {
-                translational: 1e5,
-                rotational: 0.0,
-            }
+            SPRING
         }
         fn force(&self, bond: &Bond, k: &BondKinematics, _h: &mut [f64], _c: &StepContext) -> BondForce {
             let d = bond.deformation(k);
@@ -187,10 +190,7 @@ mod defective {
             "UnbalancedShear"
         }
         fn stiffness(&self, _bond: &Bond) -> BondStiffness {
-            BondStiffness {
-                translational: 1e5,
-                rotational: 0.0,
-            }
+            SPRING
         }
         fn force(&self, bond: &Bond, k: &BondKinematics, _h: &mut [f64], _c: &StepContext) -> BondForce {
             let d = bond.deformation(k);

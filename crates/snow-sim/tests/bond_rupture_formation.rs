@@ -47,6 +47,22 @@ fn driven_pair(vj: DVec3, wi: DVec3, wj: DVec3) -> Simulation {
         .expect("valid scene")
 }
 
+/// A fixed grain at the origin and a free one at x = `x` (m) on the x axis;
+/// returns the grains, their materials and the free grain's tag.
+fn fixed_and_free(x: f64) -> (Particles, MaterialTable, ParticleTag) {
+    let materials = MaterialTable::single(Material::ICE).expect("valid");
+    let mut p = Particles::new();
+    p.add(
+        ParticleSpec::new(DVec3::ZERO, R).with_motion(MotionKind::Fixed),
+        &materials,
+    )
+    .expect("valid");
+    let tag = p
+        .add(ParticleSpec::new(DVec3::new(x, 0.0, 0.0), R), &materials)
+        .expect("valid");
+    (p, materials, tag)
+}
+
 /// Runs until the bond breaks; returns the rupture event and the number of
 /// steps it took.
 fn run_to_rupture(sim: &mut Simulation) -> (snow_bond::RuptureEvent, usize) {
@@ -115,15 +131,7 @@ fn bonds_break_at_their_strength_in_each_mode() {
 /// reversed: tension F at a centre distance above 2R.
 #[test]
 fn pressed_grains_bond_after_the_formation_time_and_carry_tension() {
-    let materials = MaterialTable::single(Material::ICE).expect("valid");
-    let mut p = Particles::new();
-    p.add(
-        ParticleSpec::new(DVec3::ZERO, R).with_motion(MotionKind::Fixed),
-        &materials,
-    )
-    .expect("valid");
-    p.add(ParticleSpec::new(DVec3::new(2.0 * R + 1e-7, 0.0, 0.0), R), &materials)
-        .expect("valid");
+    let (p, materials, _) = fixed_and_free(2.0 * R + 1e-7);
     let formation_time = 2e-4;
     let rule = SustainedContact::new(formation_time, 1e-6, 1.0).expect("valid");
     let mut sim = SimulationBuilder::new(p, materials, contact())
@@ -180,19 +188,7 @@ fn pressed_grains_bond_after_the_formation_time_and_carry_tension() {
 #[test]
 fn a_broken_bond_hands_its_pair_back_to_the_contact_law() {
     let overlap = 2e-6;
-    let materials = MaterialTable::single(Material::ICE).expect("valid");
-    let mut p = Particles::new();
-    p.add(
-        ParticleSpec::new(DVec3::ZERO, R).with_motion(MotionKind::Fixed),
-        &materials,
-    )
-    .expect("valid");
-    let tag = p
-        .add(
-            ParticleSpec::new(DVec3::new(2.0 * R - overlap, 0.0, 0.0), R),
-            &materials,
-        )
-        .expect("valid");
+    let (p, materials, tag) = fixed_and_free(2.0 * R - overlap);
     let k1 = 1.0e5;
     let rupture = MaxStress::new(SIGMA_T, TAU_C).expect("valid");
     let mut sim = SimulationBuilder::new(p, materials, contact())
