@@ -204,7 +204,9 @@ impl Simulation {
 
     /// Bonds the grains `a` and `b` (tags) with a neck of radius `radius`
     /// (m), at rest in their current state. Returns false if they were
-    /// bonded already.
+    /// bonded already. The critical step is lowered to include the new bond;
+    /// if the time step exceeds it, the next step stops with
+    /// [`RunError::Unstable`].
     pub fn bond(&mut self, a: ParticleTag, b: ParticleTag, radius: f64) -> Result<bool, ParamError> {
         let Some(engine) = self.bonds.as_mut() else {
             return Err(ParamError::Inconsistent(
@@ -215,6 +217,7 @@ impl Simulation {
         if let Some(pair) = self.engine.pairs().find(PairKey::of_tags(a, b)) {
             self.engine.mark_bonded(pair);
         }
+        self.include_bonds_in_critical_step();
         Ok(added)
     }
 
@@ -358,10 +361,24 @@ impl Simulation {
             self.engine
                 .sustained_contacts(&self.particles, min, &mut self.sustained);
             if !self.sustained.is_empty() {
-                for pair in b.form(&self.particles, &self.sustained, self.time) {
+                let formed = b.form(&self.particles, &self.sustained, self.time);
+                for &pair in &formed {
                     self.engine.mark_bonded(pair);
                 }
+                if !formed.is_empty() {
+                    self.include_bonds_in_critical_step();
+                }
             }
+        }
+    }
+
+    /// Lowers the critical step to what the bonds allow (after bonds were
+    /// added during the run); the next step refuses to run if the time step
+    /// now exceeds it.
+    fn include_bonds_in_critical_step(&mut self) {
+        if let Some(b) = &self.bonds {
+            let (translational, rotational) = b.critical_time_step(&self.particles);
+            self.critical_dt = self.critical_dt.min(translational).min(rotational);
         }
     }
 
@@ -404,6 +421,17 @@ impl Simulation {
 
     fn step_inner(&mut self) -> Result<(), RunError> {
         let dt = self.dt;
+        if dt > self.critical_dt {
+            // only bonds added during the run can lower the critical step
+            return Err(RunError::Unstable(InstabilityError {
+                step: self.step,
+                grain: 0,
+                quantity: "time step / critical step (a bond added during the run is too stiff for the step)",
+                value: dt / self.critical_dt,
+                dt,
+                suggested_dt: 0.2 * self.critical_dt,
+            }));
+        }
         self.integrator.predict(&mut self.particles, dt);
         for w in &mut self.walls {
             w.advance(dt);

@@ -225,3 +225,44 @@ fn bonds_need_a_bond_model() {
     let law = BeamBond::ice();
     assert_eq!(law.name(), "BeamBond");
 }
+
+/// Bonds follow their grains through spatial reordering: a chain whose tags
+/// run against the cell order (so every rebuild permutes the grains) moves
+/// exactly as the same chain simulated without reordering, to round-off.
+#[test]
+fn bonds_survive_spatial_reordering() {
+    let run = |reorder: bool| {
+        let n = 11;
+        let materials = MaterialTable::single(Material::ICE).expect("valid");
+        let mut p = Particles::new();
+        for k in 0..n {
+            // tag 0 at the far end: cell order reverses the chain
+            let x = DVec3::new(2.0 * R * (n - 1 - k) as f64, 0.0, 0.0);
+            p.add(
+                ParticleSpec::new(x, R).with_velocity(DVec3::new(0.0, 1e-3 * k as f64, 0.0)),
+                &materials,
+            )
+            .expect("valid");
+        }
+        let pairs: Vec<_> = (0..n as u32 - 1)
+            .map(|k| (ParticleTag(k), ParticleTag(k + 1), RB))
+            .collect();
+        let mut sim = SimulationBuilder::new(p, materials, contact())
+            .bonds(BondModel::new(Box::new(BeamBond::ice())))
+            .bond_pairs(pairs)
+            .reorder(reorder)
+            .build()
+            .expect("valid scene");
+        for _ in 0..5 {
+            sim.run(200).expect("stable");
+            sim.refresh();
+        }
+        let tip = idx(&sim, 0);
+        (sim.particles().position[tip], sim.particles().index_of(ParticleTag(0)))
+    };
+    let (moved, index) = run(true);
+    let (reference, reference_index) = run(false);
+    assert_ne!(index, reference_index, "the reordered run permuted the grains");
+    let err = (moved - reference).length();
+    assert!(err < 1e-12 * 2.0 * R, "tip differs by {err:e} m");
+}

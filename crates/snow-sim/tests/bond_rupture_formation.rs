@@ -221,3 +221,27 @@ fn a_broken_bond_hands_its_pair_back_to_the_contact_law() {
     );
     assert!(rel(delta, overlap) < 0.05, "the grains stayed in place while bonded");
 }
+
+/// A bond added during the run that is stiffer than the time step allows
+/// stops the next step with an error naming the step to use, before any
+/// state diverges.
+#[test]
+fn a_bond_too_stiff_for_the_step_stops_the_run() {
+    let (p, materials, tag) = fixed_and_free(2.0 * R);
+    let mut sim = SimulationBuilder::new(p, materials, contact())
+        .bonds(BondModel::new(Box::new(BeamBond::ice())))
+        .time_step(snow_sim::TimeStep::Fixed(1e-6))
+        .build()
+        .expect("valid scene");
+    sim.run(10).expect("stable without bonds");
+    assert!(sim.bond(ParticleTag(0), tag, R).expect("valid bond"));
+    let err = sim.step().expect_err("the ice neck needs a smaller step");
+    let text = err.to_string();
+    assert!(text.contains("critical step"), "{text}");
+    match err {
+        snow_sim::RunError::Unstable(e) => assert!(e.suggested_dt < 1e-6 && e.suggested_dt > 0.0),
+        other => panic!("unexpected error {other}"),
+    }
+    let (x, _, _) = state(&sim, 1);
+    assert!(x.is_finite());
+}
