@@ -179,9 +179,9 @@ fn process_chunk(
             *d = *s;
         }
         let g = &scratch.geometry[a];
-        let ratio = g.overlap / g.effective_radius;
-        if ratio > stats.worst_ratio {
-            stats.worst_ratio = ratio;
+        // overlap / R* > worst, without a division per contact
+        if g.overlap > stats.worst_ratio * g.effective_radius {
+            stats.worst_ratio = g.overlap / g.effective_radius;
             stats.worst_local = k;
         }
         sink(k, &scratch.out[a]);
