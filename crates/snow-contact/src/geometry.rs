@@ -58,7 +58,7 @@ impl ContactGeometry {
             return None;
         }
         let dist = dist2.sqrt();
-        let n = d * (1.0 / dist);
+        let n = d / dist;
         let overlap = reach - dist;
         let lever_i = i.radius - 0.5 * overlap;
         let lever_j = j.radius - 0.5 * overlap;
