@@ -6,7 +6,9 @@
 //! and moments ([`BeamBond`] is the elastic Timoshenko beam); a
 //! [`RuptureCriterion`] decides when it breaks ([`MaxStress`],
 //! [`MohrCoulomb`]); a [`BondFormation`] rule freezes touching grains
-//! together ([`SustainedContact`]). [`BondModel`] composes the three and
+//! together ([`SustainedContact`]); [`creep`] holds Glen's flow law and
+//! the stable update of a creeping (Maxwell) degree of freedom, for the
+//! time-dependent bonds to come. [`BondModel`] composes the three and
 //! [`BondStore`] holds the bonds of a scene. With the feature `testing`,
 //! `testing` checks any bond law for the invariants every law must keep.
 //!
@@ -15,6 +17,7 @@
 pub mod batch;
 pub mod beam;
 pub mod bond;
+pub mod creep;
 pub mod formation;
 pub mod kinematics;
 pub mod law;

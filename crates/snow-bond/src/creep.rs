@@ -1,0 +1,315 @@
+//! Creep of ice: Glen's flow law and the update of a creeping (Maxwell)
+//! degree of freedom.
+//!
+//! A creeping bond degree of freedom is a Maxwell element: an elastic
+//! spring of modulus E in series with a power-law dashpot,
+//! ε = ε_el + ε_cr, σ = E ε_el, ε̇_cr = b |σ|^(n−1) σ, where b comes from a
+//! [`CreepLaw`] at the current temperature. [`maxwell_step`] advances it
+//! by one step, either by backward Euler (stable for any step) or by
+//! forward Euler (stable only for steps below twice the relaxation time
+//! τ_r = 1/(n E b |σ|^(n−1)); kept so that its failure can be shown).
+
+use std::fmt::Debug;
+
+use snow_core::error::{check_finite, check_positive};
+use snow_core::ParamError;
+
+/// Molar gas constant R, J/(mol K).
+pub const GAS_CONSTANT: f64 = 8.314_462_618;
+
+/// 0 °C in kelvin.
+pub const ZERO_CELSIUS: f64 = 273.15;
+
+/// A flow law of ice: Glen's power law ε̇ = A(T) τ^n in its tensor form,
+/// ε̇_ij = A τ_E^(n−1) τ_ij with the effective stress τ_E² = ½ τ_ij τ_ij.
+pub trait CreepLaw: Send + Sync + Debug {
+    /// Name of the law.
+    fn name(&self) -> &'static str;
+
+    /// Stress exponent n.
+    fn exponent(&self) -> f64;
+
+    /// Rate factor A(T), Pa^(−n) s^(−1), at absolute temperature
+    /// `temperature_k` (K).
+    fn rate_factor(&self, temperature_k: f64) -> f64;
+
+    /// Coefficient b of uniaxial creep ε̇ = b |σ|^(n−1) σ, Pa^(−n) s^(−1):
+    /// for uniaxial stress σ the tensor form gives τ_E = σ/√3 and
+    /// ε̇ = 2 A σ^n / 3^((n+1)/2), i.e. b = (2/9) A for n = 3.
+    fn uniaxial_coefficient(&self, temperature_k: f64) -> f64 {
+        let n = self.exponent();
+        2.0 * self.rate_factor(temperature_k) / 3f64.powf(0.5 * (n + 1.0))
+    }
+
+    /// Coefficient of simple shear, engineering γ̇ = b_s |τ|^(n−1) τ with
+    /// b_s = 2 A, Pa^(−n) s^(−1).
+    fn shear_coefficient(&self, temperature_k: f64) -> f64 {
+        2.0 * self.rate_factor(temperature_k)
+    }
+}
+
+/// How A(T) is given.
+#[derive(Debug, Clone, PartialEq)]
+enum RateFactor {
+    /// A = A* exp(−(Q/R)(1/T − 1/T*)), with Q = `q_cold` below `t_switch`
+    /// and `q_warm` above, continuous at `t_switch` = T*.
+    Arrhenius {
+        a_ref: f64,
+        t_ref: f64,
+        q_cold: f64,
+        q_warm: f64,
+    },
+    /// (T in K, A) knots, ascending in T; ln A linear in 1/T between them.
+    Table(Vec<(f64, f64)>),
+}
+
+/// `GlenCreep`: Glen's flow law with an Arrhenius or tabulated rate factor.
+///
+/// # Model
+/// ε̇_ij = A(T) τ_E^(n−1) τ_ij (see [`CreepLaw`]), with
+/// A(T) = A* exp(−(Q/R)(1/T − 1/T*)).
+///
+/// # Parameters
+/// | symbol | unit | ice (Cuffey & Paterson 2010) |
+/// |---|---|---|
+/// | n | 1 | 3 |
+/// | A* | Pa⁻³ s⁻¹ | 3.5e-25 at T* = 263.15 K (−10 °C) |
+/// | Q | J/mol | 60e3 below −10 °C, 115e3 above |
+///
+/// # Validity
+/// Polycrystalline ice in secondary (steady) creep, −50…0 °C; the
+/// temperature is taken as the pressure-corrected one. Tables are
+/// extrapolated beyond their ends with the end segments' activation energy.
+///
+/// # References
+/// Cuffey & Paterson, *The Physics of Glaciers*, 4th ed. (2010), Table 3.4;
+/// Glen, Proc. R. Soc. A 228 (1955) 519.
+///
+/// # Example
+/// ```
+/// use snow_bond::creep::{CreepLaw, GlenCreep, ZERO_CELSIUS};
+/// let ice = GlenCreep::cuffey_paterson();
+/// let a = ice.rate_factor(ZERO_CELSIUS - 10.0);
+/// assert!((a - 3.5e-25).abs() < 1e-30);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct GlenCreep {
+    exponent: f64,
+    rate: RateFactor,
+}
+
+impl GlenCreep {
+    /// Cuffey & Paterson's recommended ice: n = 3, A(−10 °C) = 3.5e-25
+    /// Pa⁻³ s⁻¹, Q = 60 kJ/mol below −10 °C and 115 kJ/mol above.
+    pub fn cuffey_paterson() -> Self {
+        Self {
+            exponent: 3.0,
+            rate: RateFactor::Arrhenius {
+                a_ref: 3.5e-25,
+                t_ref: ZERO_CELSIUS - 10.0,
+                q_cold: 60.0e3,
+                q_warm: 115.0e3,
+            },
+        }
+    }
+
+    /// Glen's law with exponent `exponent` (≥ 1) and an Arrhenius rate
+    /// factor: `a_ref` (Pa^(−n) s⁻¹) at `t_ref` (K), activation energies
+    /// `q_cold` below and `q_warm` above `t_ref` (J/mol, ≥ 0).
+    pub fn arrhenius(exponent: f64, a_ref: f64, t_ref: f64, q_cold: f64, q_warm: f64) -> Result<Self, ParamError> {
+        check_exponent(exponent)?;
+        check_positive("rate factor A*", a_ref, "Pa^-n s^-1")?;
+        check_positive("reference temperature T*", t_ref, "K")?;
+        for (field, q) in [
+            ("activation energy below T*", q_cold),
+            ("activation energy above T*", q_warm),
+        ] {
+            snow_core::error::check_non_negative(field, q, "J/mol")?;
+        }
+        Ok(Self {
+            exponent,
+            rate: RateFactor::Arrhenius {
+                a_ref,
+                t_ref,
+                q_cold,
+                q_warm,
+            },
+        })
+    }
+
+    /// Glen's law with exponent `exponent` and a table of (T in K, A in
+    /// Pa^(−n) s⁻¹) knots, at least two, strictly ascending in T; ln A is
+    /// interpolated linearly in 1/T (piecewise Arrhenius).
+    pub fn from_table(exponent: f64, knots: &[(f64, f64)]) -> Result<Self, ParamError> {
+        check_exponent(exponent)?;
+        if knots.len() < 2 {
+            return Err(ParamError::Inconsistent(format!(
+                "a rate-factor table needs at least 2 (T, A) knots, got {}",
+                knots.len()
+            )));
+        }
+        for (k, &(t, a)) in knots.iter().enumerate() {
+            check_positive("rate-factor table temperature", t, "K")?;
+            check_positive("rate-factor table A", a, "Pa^-n s^-1")?;
+            if k > 0 && t <= knots[k - 1].0 {
+                return Err(ParamError::Inconsistent(format!(
+                    "rate-factor table temperatures must ascend strictly: {} K follows {} K",
+                    t,
+                    knots[k - 1].0
+                )));
+            }
+        }
+        Ok(Self {
+            exponent,
+            rate: RateFactor::Table(knots.to_vec()),
+        })
+    }
+}
+
+fn check_exponent(n: f64) -> Result<f64, ParamError> {
+    check_finite("Glen exponent n", n)?;
+    if n >= 1.0 {
+        Ok(n)
+    } else {
+        Err(ParamError::OutOfRange {
+            field: "Glen exponent n",
+            value: n,
+            unit: "1",
+            valid: "[1, inf)",
+        })
+    }
+}
+
+impl CreepLaw for GlenCreep {
+    fn name(&self) -> &'static str {
+        "GlenCreep"
+    }
+
+    fn exponent(&self) -> f64 {
+        self.exponent
+    }
+
+    fn rate_factor(&self, t: f64) -> f64 {
+        match &self.rate {
+            RateFactor::Arrhenius {
+                a_ref,
+                t_ref,
+                q_cold,
+                q_warm,
+            } => {
+                let q = if t < *t_ref { q_cold } else { q_warm };
+                a_ref * (-(q / GAS_CONSTANT) * (1.0 / t - 1.0 / t_ref)).exp()
+            }
+            RateFactor::Table(knots) => {
+                // the segment holding t, or the end segment beyond the ends
+                let k = knots.partition_point(|&(tk, _)| tk <= t).clamp(1, knots.len() - 1);
+                let ((t0, a0), (t1, a1)) = (knots[k - 1], knots[k]);
+                let f = (1.0 / t - 1.0 / t0) / (1.0 / t1 - 1.0 / t0);
+                (a0.ln() + f * (a1.ln() - a0.ln())).exp()
+            }
+        }
+    }
+}
+
+/// How a creeping degree of freedom is advanced over a step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CreepScheme {
+    /// Backward (implicit) Euler with a scalar Newton solve: stable for
+    /// any step, first order.
+    #[default]
+    BackwardEuler,
+    /// Forward (explicit) Euler: stable only below Δt = 2 τ_r.
+    ForwardEuler,
+}
+
+/// One step of a Maxwell element.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MaxwellStep {
+    /// Stress at the end of the step, Pa.
+    pub stress: f64,
+    /// Creep strain of the step.
+    pub creep_strain: f64,
+    /// Newton iterations used (0 for forward Euler).
+    pub iterations: u32,
+}
+
+/// Relaxation time τ_r = 1/(n E b |σ|^(n−1)) of a Maxwell element of
+/// modulus `modulus` (Pa), creep coefficient `b` (Pa^(−n) s⁻¹) and exponent
+/// `n` at stress `stress` (Pa), s.
+pub fn relaxation_time(modulus: f64, b: f64, n: f64, stress: f64) -> f64 {
+    1.0 / (n * modulus * b * stress.abs().powf(n - 1.0))
+}
+
+/// Stress of a Maxwell element held at fixed strain from stress `stress0`
+/// (Pa) after time `t` (s): σ₀ (1 + (n−1) E b σ₀^(n−1) t)^(−1/(n−1)), or
+/// σ₀ exp(−E b t) for n = 1.
+pub fn relaxed_stress(stress0: f64, modulus: f64, b: f64, n: f64, t: f64) -> f64 {
+    if (n - 1.0).abs() < 1e-12 {
+        stress0 * (-modulus * b * t).exp()
+    } else {
+        let s = stress0.abs();
+        stress0 * (1.0 + (n - 1.0) * modulus * b * s.powf(n - 1.0) * t).powf(-1.0 / (n - 1.0))
+    }
+}
+
+/// Advances a Maxwell element of modulus `modulus` (Pa), creep coefficient
+/// `b` (Pa^(−n) s⁻¹, ≥ 0) and exponent `n` (≥ 1) over a step `dt` (s) in
+/// which its total strain grows by `strain_increment`, from stress
+/// `stress` (Pa).
+///
+/// Backward Euler solves σ + E Δt b |σ|^(n−1) σ = σ_trial, σ_trial =
+/// σ_old + E Δε: the left side is odd, increasing and convex in |σ|, so the
+/// root has the sign of σ_trial and |σ| ≤ |σ_trial|, and Newton started
+/// above the root (at min(|σ_trial|, (|σ_trial|/(E Δt b))^(1/n))) converges
+/// monotonically from above. Forward Euler takes the creep rate of σ_old.
+pub fn maxwell_step(
+    scheme: CreepScheme,
+    stress: f64,
+    strain_increment: f64,
+    modulus: f64,
+    b: f64,
+    n: f64,
+    dt: f64,
+) -> MaxwellStep {
+    let trial = stress + modulus * strain_increment;
+    match scheme {
+        CreepScheme::ForwardEuler => {
+            let creep = b * stress.abs().powf(n - 1.0) * stress * dt;
+            MaxwellStep {
+                stress: trial - modulus * creep,
+                creep_strain: creep,
+                iterations: 0,
+            }
+        }
+        CreepScheme::BackwardEuler => {
+            let c = modulus * dt * b;
+            let t = trial.abs();
+            if c <= 0.0 || t == 0.0 {
+                return MaxwellStep {
+                    stress: trial,
+                    creep_strain: 0.0,
+                    iterations: 0,
+                };
+            }
+            // h(x) = x + c xⁿ − t, increasing and convex on x ≥ 0
+            let mut x = t.min((t / c).powf(1.0 / n));
+            let mut iterations = 0;
+            for _ in 0..100 {
+                iterations += 1;
+                let xn1 = x.powf(n - 1.0);
+                let h = x + c * xn1 * x - t;
+                let step = h / (1.0 + n * c * xn1);
+                x -= step;
+                if step.abs() <= 1e-15 * x.max(f64::MIN_POSITIVE) {
+                    break;
+                }
+            }
+            let s = trial.signum() * x;
+            MaxwellStep {
+                stress: s,
+                creep_strain: (trial - s) / modulus,
+                iterations,
+            }
+        }
+    }
+}
