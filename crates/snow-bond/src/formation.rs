@@ -16,7 +16,8 @@ pub struct ContactState {
     pub distance: f64,
     /// Overlap r_i + r_j − distance, m.
     pub overlap: f64,
-    /// How long the pair has been touching without interruption, s.
+    /// How long the pair has been touching without interruption, s of
+    /// scaled time (each step counts S Δt, see `snow_core::Environment`).
     pub duration: f64,
 }
 

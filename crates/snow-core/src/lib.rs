@@ -6,6 +6,7 @@
 //! [`NeighbourGrid`], the [`StepContext`] every law receives, and the typed
 //! [`ParamError`] for bad input. SI units throughout.
 
+pub mod environment;
 pub mod error;
 pub mod grid;
 pub mod material;
@@ -13,6 +14,7 @@ pub mod pair;
 pub mod particles;
 pub mod wall;
 
+pub use environment::Environment;
 pub use error::ParamError;
 pub use grid::NeighbourGrid;
 pub use material::{Material, MaterialId, MaterialPair, MaterialTable};
@@ -28,11 +30,30 @@ pub struct StepContext {
     pub dt: f64,
     /// Simulated time at which the forces are evaluated (after the drift), s.
     pub time: f64,
+    /// Temperature and time scaling of the scene.
+    pub environment: Environment,
 }
 
 impl StepContext {
-    /// A context with time step `dt` (s) at time `time` (s).
+    /// A context with time step `dt` (s) at time `time` (s), in the default
+    /// [`Environment`].
     pub fn new(dt: f64, time: f64) -> Self {
-        Self { dt, time }
+        Self {
+            dt,
+            time,
+            environment: Environment::default(),
+        }
+    }
+
+    /// The same context in the environment `environment`.
+    pub fn in_environment(mut self, environment: Environment) -> Self {
+        self.environment = environment;
+        self
+    }
+
+    /// Time step of the rate laws (creep, sintering, waiting times):
+    /// S Δt, s.
+    pub fn rate_dt(&self) -> f64 {
+        self.environment.time_scale() * self.dt
     }
 }

@@ -6,7 +6,9 @@ use glam::DVec3;
 use snow_bond::BondModel;
 use snow_contact::{ContactModel, StiffnessQuery};
 use snow_core::error::{check_finite_vec, check_half_open, check_positive};
-use snow_core::{Domain, MaterialTable, MotionKind, NeighbourGrid, ParamError, ParticleTag, Particles, Wall};
+use snow_core::{
+    Domain, Environment, MaterialTable, MotionKind, NeighbourGrid, ParamError, ParticleTag, Particles, Wall,
+};
 use snow_integrate::{CriticalTimeStep, Integrator, LocalDamping, StabilityMonitor, VelocityVerlet};
 
 use crate::bonds::{BondEngine, BondStats};
@@ -44,6 +46,7 @@ impl Default for TimeStep {
 /// | threads | rayon's global pool |
 /// | local damping | off |
 /// | stability checks | every 10 steps (and before every observation) |
+/// | environment | −10 °C, time scale S = 1 |
 ///
 /// ```
 /// use glam::DVec3;
@@ -86,6 +89,7 @@ pub struct SimulationBuilder {
     reorder: bool,
     bond_model: Option<BondModel>,
     bond_requests: Vec<BondRequest>,
+    environment: Environment,
 }
 
 /// Bonds to make when the simulation is built.
@@ -142,7 +146,15 @@ impl SimulationBuilder {
             reorder: true,
             bond_model: None,
             bond_requests: Vec::new(),
+            environment: Environment::default(),
         }
+    }
+
+    /// Temperature and time-scaling factor of the rate laws (default
+    /// −10 °C, S = 1).
+    pub fn environment(mut self, environment: Environment) -> Self {
+        self.environment = environment;
+        self
     }
 
     /// The bond model: how bonds deform, break and form.
@@ -373,6 +385,7 @@ impl SimulationBuilder {
             bond_stats: BondStats::default(),
             loads: Vec::new(),
             sustained: Vec::new(),
+            environment: self.environment,
         };
         sim.refresh();
         sim.initial_energy = sim.energies().mechanical();

@@ -136,7 +136,8 @@ fn process_chunk(
                     *d = *s;
                 }
                 if let Some(a) = age {
-                    row[a] += ctx.dt;
+                    // waiting times run S times faster under time scaling
+                    row[a] += ctx.rate_dt();
                 }
                 m += 1;
             }

@@ -6,8 +6,8 @@ use glam::DVec3;
 use snow_bond::{BondModel, BondStore, BondStress, ContactState, RuptureEvent};
 use snow_contact::ContactModel;
 use snow_core::{
-    Domain, MaterialTable, MergeReport, MotionKind, NeighbourGrid, PairKey, PairStore, ParamError, ParticleTag,
-    Particles, StepContext, Wall,
+    Domain, Environment, MaterialTable, MergeReport, MotionKind, NeighbourGrid, PairKey, PairStore, ParamError,
+    ParticleTag, Particles, StepContext, Wall,
 };
 use snow_integrate::{InstabilityError, Integrator, LocalDamping, StabilityMonitor};
 
@@ -60,6 +60,7 @@ pub struct Simulation {
     pub(crate) bond_stats: BondStats,
     pub(crate) loads: Vec<PointLoad>,
     pub(crate) sustained: Vec<(usize, ContactState)>,
+    pub(crate) environment: Environment,
 }
 
 /// A constant external force and moment on one grain.
@@ -123,6 +124,16 @@ impl Simulation {
     /// Steps taken.
     pub fn step_count(&self) -> u64 {
         self.step
+    }
+
+    /// Temperature and time scaling the laws see.
+    pub fn environment(&self) -> Environment {
+        self.environment
+    }
+
+    /// Changes the temperature or time scaling from the next step on.
+    pub fn set_environment(&mut self, environment: Environment) {
+        self.environment = environment;
     }
 
     /// Gravity, m/s².
@@ -325,7 +336,7 @@ impl Simulation {
 
     pub(crate) fn compute_forces(&mut self) {
         self.wall_force.iter_mut().for_each(|f| *f = DVec3::ZERO);
-        let ctx = StepContext::new(self.dt, self.time);
+        let ctx = StepContext::new(self.dt, self.time).in_environment(self.environment);
         self.stats = self.engine.compute(
             &self.model,
             &ctx,

@@ -245,3 +245,35 @@ fn a_bond_too_stiff_for_the_step_stops_the_run() {
     let (x, _, _) = state(&sim, 1);
     assert!(x.is_finite());
 }
+
+/// Under time scaling S the formation waiting time runs S times faster: a
+/// pair pressed together bonds after t_f / S of simulated contact.
+#[test]
+fn formation_waits_one_s_th_of_the_time_under_time_scaling() {
+    let formation_time = 2e-4;
+    let contact_time = |scale: f64| {
+        let (p, materials, tag) = fixed_and_free(2.0 * R + 1e-7);
+        let rule = SustainedContact::new(formation_time, 1e-6, 1.0).expect("valid");
+        let mut sim = SimulationBuilder::new(p, materials, contact())
+            .bonds(BondModel::new(Box::new(BeamBond::ice())).with_formation(Box::new(rule)))
+            .local_damping(LocalDamping::new(0.7).expect("valid"))
+            .environment(snow_core::Environment::celsius(-10.0, scale).expect("valid"))
+            .build()
+            .expect("valid scene");
+        sim.set_load(tag, DVec3::new(-1e-2, 0.0, 0.0), DVec3::ZERO)
+            .expect("valid");
+        let mut touched = None;
+        while sim.bonds_formed() == 0 {
+            sim.step().expect("stable");
+            if touched.is_none() && sim.force_stats().grain_contacts > 0 {
+                touched = Some(sim.time() - sim.dt());
+            }
+            assert!(sim.time() < 10.0 * formation_time, "no bond formed");
+        }
+        (sim.time() - touched.expect("touched"), sim.dt())
+    };
+    let (one, dt) = contact_time(1.0);
+    let (ten, _) = contact_time(10.0);
+    assert!((one - formation_time).abs() <= 2.0 * dt, "S = 1: {one:e} s");
+    assert!((ten - formation_time / 10.0).abs() <= 2.0 * dt, "S = 10: {ten:e} s");
+}
