@@ -22,7 +22,7 @@
 
 use glam::{DQuat, DVec3};
 use proptest::prelude::*;
-use proptest::test_runner::{Config, TestCaseError, TestError, TestRunner};
+use proptest::test_runner::{Config, TestCaseError, TestError, TestRng, TestRunner};
 use snow_core::StepContext;
 
 use crate::bond::Bond;
@@ -220,14 +220,18 @@ fn cycle_dissipation(law: &dyn BondLaw, bond: &Bond, rest: &BondKinematics, to: 
     (work - (f_prev.energy - e0), scale)
 }
 
-/// Checks `law` on `cases` random bonds for every invariant listed in the
-/// module docs. Returns the first failure with the smallest case found.
+/// Checks `law` on `cases` random bonds (from a fixed seed, so runs are
+/// repeatable) for every invariant listed in the module docs. Returns the
+/// first failure with the smallest case found.
 pub fn check_bond_law(law: &dyn BondLaw, cases: u32) -> Result<(), ConformanceFailure> {
-    let mut runner = TestRunner::new(Config {
+    let config = Config {
         cases,
         failure_persistence: None,
         ..Config::default()
-    });
+    };
+    // a fixed seed: the same law meets the same cases in every run
+    let rng = TestRng::deterministic_rng(config.rng_algorithm);
+    let mut runner = TestRunner::new_with_rng(config, rng);
     let result = runner.run(&bond_case(1e-3), |case| check_case(law, &case));
     match result {
         Ok(()) => Ok(()),

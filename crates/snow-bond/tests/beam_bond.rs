@@ -172,9 +172,13 @@ mod defective {
         }
         fn force(&self, bond: &Bond, k: &BondKinematics, _h: &mut [f64], _c: &StepContext) -> BondForce {
             let d = bond.deformation(k);
-            let damping = 1e-2 * (k.j.velocity - k.i.velocity);
+            let damping = -1e-2 * (k.j.velocity - k.i.velocity);
+            // balanced (acting at the bond centre), but blind to rigid spin
+            let lever = -0.5 * k.separation().cross(damping);
             BondForce {
-                force: -1e5 * d.stretch * d.axis - damping,
+                force: -1e5 * d.stretch * d.axis + damping,
+                torque_i: lever,
+                torque_j: lever,
                 energy: 0.5 * 1e5 * d.stretch * d.stretch,
                 ..BondForce::default()
             }
