@@ -8,7 +8,8 @@
 //! [`MohrCoulomb`]); a [`BondFormation`] rule freezes touching grains
 //! together ([`SustainedContact`]); [`creep`] holds Glen's flow law and
 //! the stable update of a creeping (Maxwell) degree of freedom, for the
-//! time-dependent bonds to come. [`BondModel`] composes the three and
+//! time-dependent bonds to come; a [`SinteringLaw`] grows necks
+//! ([`HobbsMason`], with optional pressure sintering). [`BondModel`] composes the three and
 //! [`BondStore`] holds the bonds of a scene. With the feature `testing`,
 //! `testing` checks any bond law for the invariants every law must keep.
 //!
@@ -22,6 +23,7 @@ pub mod formation;
 pub mod kinematics;
 pub mod law;
 pub mod rupture;
+pub mod sintering;
 pub mod store;
 #[cfg(feature = "testing")]
 pub mod testing;
@@ -34,15 +36,17 @@ pub use law::{balanced, BondForce, BondLaw, BondLoad, BondStiffness, BondStress}
 pub use rupture::{
     ice_tensile_strength, MaxStress, MohrCoulomb, RuptureCriterion, RuptureEvent, RuptureMode, Unbreakable,
 };
+pub use sintering::{HobbsMason, Neck, SinteringLaw};
 pub use store::{BondColumns, BondStore};
 
-/// The bond laws of a simulation: how bonds deform, when they break and
-/// when new ones form.
+/// The bond laws of a simulation: how bonds deform, when they break, when
+/// new ones form and how their necks grow.
 #[derive(Debug)]
 pub struct BondModel {
     law: Box<dyn BondLaw>,
     rupture: Box<dyn RuptureCriterion>,
     formation: Option<Box<dyn BondFormation>>,
+    sintering: Option<Box<dyn SinteringLaw>>,
 }
 
 impl BondModel {
@@ -52,7 +56,19 @@ impl BondModel {
             law,
             rupture: Box::new(Unbreakable),
             formation: None,
+            sintering: None,
         }
+    }
+
+    /// The same model with necks that grow by this sintering law.
+    pub fn with_sintering(mut self, sintering: Box<dyn SinteringLaw>) -> Self {
+        self.sintering = Some(sintering);
+        self
+    }
+
+    /// The sintering law, if necks grow.
+    pub fn sintering(&self) -> Option<&dyn SinteringLaw> {
+        self.sintering.as_deref()
     }
 
     /// The same model with this rupture criterion.

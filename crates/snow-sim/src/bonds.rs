@@ -14,7 +14,7 @@
 use glam::DVec3;
 use snow_bond::batch::{ForceBatch, KinematicsBatch, BATCH};
 use snow_bond::{
-    Bond, BondEnd, BondKinematics, BondModel, BondOrigin, BondStiffness, BondStore, ContactState, RuptureEvent,
+    Bond, BondEnd, BondKinematics, BondModel, BondOrigin, BondStiffness, BondStore, ContactState, Neck, RuptureEvent,
     RuptureMode,
 };
 use snow_core::error::check_finite;
@@ -33,6 +33,8 @@ pub struct BondStats {
     pub max_tensile_stress: f64,
     /// Largest peak shear stress τ_max of an intact bond, Pa.
     pub max_shear_stress: f64,
+    /// Bonds whose neck grew in this pass (sintering).
+    pub grew: usize,
 }
 
 /// The arrays a chunk of bonds is computed in (boxed: they are a few kB).
@@ -41,6 +43,7 @@ struct BondScratch {
     kinematics: Box<KinematicsBatch>,
     out: Box<ForceBatch>,
     broken: Vec<(usize, RuptureMode)>,
+    grown: Vec<(usize, f64)>,
 }
 
 /// The bonds of a simulation with their laws.
@@ -198,7 +201,11 @@ impl BondEngine {
             kinematics,
             out,
             broken,
+            grown,
         } = &mut self.scratch;
+        grown.clear();
+        let sintering = self.model.sintering();
+        let (temperature, rate_dt) = (ctx.environment.temperature_k(), ctx.rate_dt());
         let velocities = law.uses_velocities();
         let mut history_rest: &mut [f64] = columns.history;
         for (c, (bonds, ends)) in columns.bonds.chunks(BATCH).zip(columns.ends.chunks(BATCH)).enumerate() {
@@ -255,6 +262,27 @@ impl BondEngine {
                 stats.stored_energy += out.energy[b];
                 stats.max_tensile_stress = stats.max_tensile_stress.max(stress[b].tensile);
                 stats.max_shear_stress = stats.max_shear_stress.max(stress[b].shear);
+                if let Some(law) = sintering {
+                    let (ri, rj) = (k.radius[i], k.radius[j]);
+                    let bond = &bonds[b];
+                    let neck = Neck {
+                        radius: bond.radius(),
+                        grain_radius: ri.min(rj),
+                        effective_radius: ri * rj / (ri + rj),
+                        compression: (-out.axial[b]).max(0.0),
+                    };
+                    let r = law.grow(&neck, temperature, rate_dt);
+                    if r > neck.radius {
+                        grown.push((base + b, r));
+                    }
+                }
+            }
+        }
+        // necks grow after the pass: this step's loads used the old radius
+        let bonds = self.store.bonds_mut();
+        for &(b, r) in grown.iter() {
+            if bonds[b].set_radius(r).is_ok() {
+                stats.grew += 1;
             }
         }
         stats.broke = self.broken.len();

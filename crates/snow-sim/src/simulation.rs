@@ -347,6 +347,10 @@ impl Simulation {
         );
         if let Some(b) = &mut self.bonds {
             self.bond_stats = b.compute(&ctx, &mut self.particles.kinematics_mut());
+            if self.bond_stats.grew > 0 {
+                // thicker necks are stiffer
+                self.include_bonds_in_critical_step();
+            }
         }
         for l in &self.loads {
             if let Some(i) = self.particles.index_of(l.grain) {

@@ -1,0 +1,89 @@
+//! Necks that sinter in a simulation: radius by the law in scaled time,
+//! stiffness and strength following the radius, a smaller critical step.
+
+mod common;
+use common::*;
+
+use snow_bond::creep::ZERO_CELSIUS;
+use snow_bond::{BeamBond, BondModel, HobbsMason, MaxStress, Neck, RuptureMode, SinteringLaw};
+use snow_contact::normal::WaltonBraun;
+use snow_contact::tangential::CoulombSpring;
+use snow_contact::ContactModel;
+use snow_core::{Environment, Material, MaterialTable, MotionKind, ParticleSpec, ParticleTag, Particles};
+use snow_sim::SimulationBuilder;
+
+const R: f64 = 0.5e-3;
+
+/// A bond of r_b = 0.05 r between a fixed and a prescribed grain, at −5 °C
+/// with time scale S = 1e6: after n steps its radius is what the law gives
+/// for S n Δt of sintering (to 1e-9), the critical step has dropped, and
+/// pulled apart it breaks at σ_t π r_b² of its grown radius (1 %).
+#[test]
+fn a_sintering_neck_grows_stiffens_and_strengthens() {
+    let materials = MaterialTable::single(Material::ICE).expect("valid");
+    let mut p = Particles::new();
+    p.add(
+        ParticleSpec::new(DVec3::ZERO, R).with_motion(MotionKind::Fixed),
+        &materials,
+    )
+    .expect("valid");
+    let tag = p
+        .add(
+            ParticleSpec::new(DVec3::new(2.0 * R, 0.0, 0.0), R).with_motion(MotionKind::Prescribed),
+            &materials,
+        )
+        .expect("valid");
+    let law = HobbsMason::default();
+    let sigma_t = 1.1e6;
+    let model = BondModel::new(Box::new(BeamBond::ice()))
+        .with_rupture(Box::new(MaxStress::new(sigma_t, sigma_t).expect("valid")))
+        .with_sintering(Box::new(law.clone()));
+    let contact = ContactModel::new(
+        Box::new(WaltonBraun::from_restitution(1.0e5, 0.5).expect("valid")),
+        Box::new(CoulombSpring::new(2.0e4).expect("valid")),
+    );
+    let scale = 1e6;
+    let env = Environment::celsius(-5.0, scale).expect("valid");
+    let mut sim = SimulationBuilder::new(p, materials, contact)
+        .bonds(model)
+        .bond_touching(1.01, 0.05)
+        .environment(env)
+        .build()
+        .expect("valid scene");
+    let r0 = sim.bonds().expect("bonds").bonds()[0].radius();
+    let critical0 = sim.critical_dt();
+    let steps = 2000;
+    sim.run(steps).expect("stable");
+    let grown = sim.bonds().expect("bonds").bonds()[0].radius();
+    let neck = Neck {
+        radius: r0,
+        grain_radius: R,
+        effective_radius: 0.5 * R,
+        compression: 0.0,
+    };
+    let t = ZERO_CELSIUS - 5.0;
+    // one exact step over the whole time: the law's integration does not depend on the step
+    let want = law.grow(&neck, t, scale * steps as f64 * sim.dt());
+    eprintln!(
+        "neck {r0:e} -> {grown:e} m (law {want:e}); critical step {critical0:e} -> {:e} s",
+        sim.critical_dt()
+    );
+    assert!(rel(grown, want) < 1e-9, "{grown:e} vs {want:e}");
+    assert!(grown > 1.5 * r0);
+    assert!(sim.critical_dt() < critical0, "a thicker neck is stiffer");
+
+    // pull apart slowly: it breaks at the strength of its (still growing) neck
+    let i = idx(&sim, tag.0);
+    sim.particles_mut().velocity[i] = DVec3::new(2e-4, 0.0, 0.0);
+    while sim.ruptures().is_empty() {
+        sim.step().expect("stable");
+        assert!(sim.time() < 1.0, "the bond never broke");
+    }
+    let e = sim.ruptures()[0];
+    let radius_then = law.grow(&neck, t, scale * (e.time - 0.0));
+    let strength = sigma_t * std::f64::consts::PI * radius_then * radius_then;
+    eprintln!("broke at {:e} N, sigma_t A = {strength:e} N", e.load.axial);
+    assert_eq!(e.mode, RuptureMode::Tension);
+    assert!(rel(e.load.axial, strength) < 0.01, "{:e} vs {strength:e}", e.load.axial);
+    assert_eq!(e.grains, [ParticleTag(0), tag]);
+}
