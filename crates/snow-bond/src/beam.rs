@@ -319,6 +319,10 @@ impl BondLaw for BeamBond {
         self.damping_ratio > 0.0
     }
 
+    fn moduli(&self) -> Option<(f64, f64)> {
+        Some((self.youngs_modulus, self.shear_modulus))
+    }
+
     fn stiffness(&self, bond: &Bond) -> BondStiffness {
         let s = self.stiffness_of(bond);
         BondStiffness {

@@ -185,6 +185,32 @@ impl Bond {
         self.reference_twist
     }
 
+    /// Lets the bond creep: its rest state moves so that only the fractions
+    /// `normal` of the stretch and of the end rotations (bending), and
+    /// `twist` of the twist, of the deformation `d` in state `k` stay
+    /// elastic. The rest length moves towards the current length, each
+    /// grain's material axis turns towards the current bond axis, and the
+    /// reference twist turns with the twist; all in the grains' body frames,
+    /// so the update is objective.
+    pub fn relax(&mut self, k: &BondKinematics, d: &BondDeformation, normal: f64, twist: f64) {
+        let creep = 1.0 - normal;
+        let rest = self.rest_length + creep * d.stretch;
+        if rest > 0.0 {
+            self.rest_length = rest;
+        }
+        // world-frame creep rotations of the material axes, as body-frame rotations
+        let (qi, qj) = (k.i.orientation, k.j.orientation);
+        let turn_i = qi.inverse() * DQuat::from_scaled_axis(-creep * d.bend_i) * qi;
+        let turn_j = qj.inverse() * DQuat::from_scaled_axis(-creep * d.bend_j) * qj;
+        let a_i = (turn_i * self.attachment).normalize();
+        // aⱼ = c aᵢ must follow both turns: c' = turn_j c turn_i⁻¹
+        let c = turn_j * self.reference_twist * turn_i.inverse();
+        // twist: relative rotation qᵢ⁻¹ qⱼ c gains −(1 − f_t) φ about aᵢ
+        let untwist = DQuat::from_axis_angle(a_i, -(1.0 - twist) * d.twist);
+        self.attachment = a_i;
+        self.reference_twist = (c * untwist).normalize();
+    }
+
     /// The deformation of this bond in the state `k` (see
     /// [`crate::batch::measure`], which this calls for one bond).
     pub fn deformation(&self, k: &BondKinematics) -> BondDeformation {

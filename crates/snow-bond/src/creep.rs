@@ -313,3 +313,107 @@ pub fn maxwell_step(
         }
     }
 }
+
+/// What creep leaves of a bond's elastic deformation over one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BondRelaxation {
+    /// Fraction of the stretch and of the end rotations (bending, which
+    /// also carries the shear force) that stays elastic.
+    pub normal: f64,
+    /// Fraction of the twist that stays elastic.
+    pub twist: f64,
+    /// Equivalent rim stress at the end of the step, Pa.
+    pub equivalent_stress: f64,
+}
+
+/// The creep of one bond over a step `dt` (s): Maxwell dashpots in series
+/// with the neck's stretch and bending (Young's modulus `youngs`, Pa) and
+/// twist (shear modulus `shear`, Pa), all driven by one equivalent rim
+/// stress σ_eq = √(σ_N² + 3 τ²) (von Mises), with σ_N the normal rim stress
+/// |F_n|/A + |M_b| r_b/I and τ the shear rim stress |F_s|/A + |M_t| r_b/J
+/// at the start of the step (Pa), uniaxial creep coefficient `b` and
+/// exponent `n` of a [`CreepLaw`].
+///
+/// Each mode relaxes as a Maxwell element with the flow rule of the tensor
+/// law: dσ_N/dt = −E b σ_eq^(n−1) σ_N, dτ/dt = −3 G b σ_eq^(n−1) τ (so pure
+/// shear creeps at γ̇ = 2 A τⁿ). Backward Euler gives σ_N' = f_N σ_N,
+/// τ' = f_t τ with f_N = 1/(1 + E b Δt s^(n−1)), f_t = 1/(1 + 3 G b Δt
+/// s^(n−1)), where s = σ_eq at the end of the step solves
+/// s² = (f_N σ_N)² + 3 (f_t τ)², found by a safeguarded Newton iteration
+/// on [0, σ_eq(start)]; stable for any step. Forward Euler takes s at the
+/// start: f = 1 − E b Δt s^(n−1) (and 3G for twist), which turns negative
+/// (diverges) beyond Δt = 2 τ_r.
+#[allow(clippy::too_many_arguments)]
+pub fn relax_bond(
+    scheme: CreepScheme,
+    normal_stress: f64,
+    shear_stress: f64,
+    youngs: f64,
+    shear: f64,
+    b: f64,
+    n: f64,
+    dt: f64,
+) -> BondRelaxation {
+    let (sn, st) = (normal_stress.abs(), shear_stress.abs());
+    let start = (sn * sn + 3.0 * st * st).sqrt();
+    let c = b * dt;
+    if start == 0.0 || c <= 0.0 {
+        return BondRelaxation {
+            normal: 1.0,
+            twist: 1.0,
+            equivalent_stress: start,
+        };
+    }
+    let factors = |s: f64| {
+        let p = c * s.powf(n - 1.0);
+        (1.0 / (1.0 + youngs * p), 1.0 / (1.0 + 3.0 * shear * p))
+    };
+    match scheme {
+        CreepScheme::ForwardEuler => {
+            let p = c * start.powf(n - 1.0);
+            BondRelaxation {
+                normal: 1.0 - youngs * p,
+                twist: 1.0 - 3.0 * shear * p,
+                equivalent_stress: start,
+            }
+        }
+        CreepScheme::BackwardEuler => {
+            // h(s) = s² − (f_N σ_N)² − 3 (f_t τ)² rises from −start² at 0 to ≥ 0 at start
+            let h = |s: f64| {
+                let (fn_, ft) = factors(s);
+                s * s - (fn_ * sn).powi(2) - 3.0 * (ft * st).powi(2)
+            };
+            let (mut lo, mut hi) = (0.0, start);
+            // a start above the root: the stronger mode alone relaxed
+            let mut s = start.min((start / (youngs.min(3.0 * shear) * c)).powf(1.0 / n));
+            if h(s) < 0.0 {
+                s = start;
+            }
+            for _ in 0..100 {
+                let v = h(s);
+                if v > 0.0 {
+                    hi = s;
+                } else {
+                    lo = s;
+                }
+                let ds = 1e-7 * s.max(1e-300);
+                let slope = (h(s + ds) - v) / ds;
+                let mut next = s - v / slope;
+                if !(next > lo && next < hi) || !slope.is_finite() {
+                    next = 0.5 * (lo + hi);
+                }
+                if (next - s).abs() <= 1e-14 * s {
+                    s = next;
+                    break;
+                }
+                s = next;
+            }
+            let (fn_, ft) = factors(s);
+            BondRelaxation {
+                normal: fn_,
+                twist: ft,
+                equivalent_stress: s,
+            }
+        }
+    }
+}

@@ -104,6 +104,14 @@ pub trait BondLaw: Send + Sync + Debug {
         true
     }
 
+    /// Young's and shear modulus (Pa) of the neck, if its deformation can
+    /// creep: creep then acts as Maxwell dashpots in series with these
+    /// springs (see [`crate::creep::relax_bond`]). `None` (the default): the
+    /// law does not creep.
+    fn moduli(&self) -> Option<(f64, f64)> {
+        None
+    }
+
     /// Stiffness the bond presents to either grain, for the critical time
     /// step.
     fn stiffness(&self, bond: &Bond) -> BondStiffness;

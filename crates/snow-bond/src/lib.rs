@@ -47,6 +47,7 @@ pub struct BondModel {
     rupture: Box<dyn RuptureCriterion>,
     formation: Option<Box<dyn BondFormation>>,
     sintering: Option<Box<dyn SinteringLaw>>,
+    creep: Option<(Box<dyn creep::CreepLaw>, creep::CreepScheme)>,
 }
 
 impl BondModel {
@@ -57,7 +58,21 @@ impl BondModel {
             rupture: Box::new(Unbreakable),
             formation: None,
             sintering: None,
+            creep: None,
         }
+    }
+
+    /// The same model with bonds that creep by `law`, advanced by `scheme`
+    /// (see [`creep::relax_bond`]); needs a bond law with
+    /// [`BondLaw::moduli`].
+    pub fn with_creep(mut self, law: Box<dyn creep::CreepLaw>, scheme: creep::CreepScheme) -> Self {
+        self.creep = Some((law, scheme));
+        self
+    }
+
+    /// The creep law and its scheme, if bonds creep.
+    pub fn creep(&self) -> Option<(&dyn creep::CreepLaw, creep::CreepScheme)> {
+        self.creep.as_ref().map(|(l, s)| (l.as_ref(), *s))
     }
 
     /// The same model with necks that grow by this sintering law.

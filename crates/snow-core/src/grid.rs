@@ -111,8 +111,13 @@ impl NeighbourGrid {
         let mut cell = 2.0 * r_max + self.skin;
         let extent = (hi - lo).max(DVec3::splat(0.0));
         let max_cells = 4 * n + 64;
+        // positions must be finite; should they not be, one cell holds all
+        let finite = extent.is_finite() && cell.is_finite() && cell > 0.0;
         let dims = loop {
-            let d = |e: f64| (e / cell).floor() as usize + 1;
+            if !finite {
+                break [1, 1, 1];
+            }
+            let d = |e: f64| ((e / cell).floor() as usize).saturating_add(1);
             let dims = [d(extent.x), d(extent.y), d(extent.z)];
             let total = dims[0].saturating_mul(dims[1]).saturating_mul(dims[2]);
             if total <= max_cells {

@@ -12,7 +12,8 @@
 //! by the lifecycle pass that follows, with its event logged.
 
 use glam::DVec3;
-use snow_bond::batch::{ForceBatch, KinematicsBatch, BATCH};
+use snow_bond::batch::{measure, DeformationBatch, ForceBatch, KinematicsBatch, BATCH};
+use snow_bond::creep::relax_bond;
 use snow_bond::{
     Bond, BondEnd, BondKinematics, BondModel, BondOrigin, BondStiffness, BondStore, ContactState, Neck, RuptureEvent,
     RuptureMode,
@@ -35,6 +36,8 @@ pub struct BondStats {
     pub max_shear_stress: f64,
     /// Bonds whose neck grew in this pass (sintering).
     pub grew: usize,
+    /// Bonds that crept in this pass.
+    pub crept: usize,
 }
 
 /// The arrays a chunk of bonds is computed in (boxed: they are a few kB).
@@ -44,6 +47,8 @@ struct BondScratch {
     out: Box<ForceBatch>,
     broken: Vec<(usize, RuptureMode)>,
     grown: Vec<(usize, f64)>,
+    deformation: Box<DeformationBatch>,
+    crept: Vec<(usize, Bond)>,
 }
 
 /// The bonds of a simulation with their laws.
@@ -202,8 +207,16 @@ impl BondEngine {
             out,
             broken,
             grown,
+            deformation,
+            crept,
         } = &mut self.scratch;
         grown.clear();
+        crept.clear();
+        // creep needs the law's moduli
+        let creep = self
+            .model
+            .creep()
+            .and_then(|(c, scheme)| law.moduli().map(|m| (c, scheme, m)));
         let sintering = self.model.sintering();
         let (temperature, rate_dt) = (ctx.environment.temperature_k(), ctx.rate_dt());
         let velocities = law.uses_velocities();
@@ -230,6 +243,26 @@ impl BondEngine {
             }
             law.force_batch(bonds, kinematics, history, ctx, out);
             let base = c * BATCH;
+            if let Some((creep_law, scheme, (youngs, shear))) = creep {
+                // backward Euler: the loads of this step are the relaxed ones
+                measure(bonds, kinematics, deformation);
+                let rate = creep_law.uniaxial_coefficient(temperature);
+                let exponent = creep_law.exponent();
+                for (b, bond) in bonds.iter().enumerate() {
+                    let r = bond.radius();
+                    let inv_a = std::f64::consts::FRAC_1_PI / (r * r);
+                    let r_over_i = 4.0 * inv_a / r;
+                    let normal = out.axial[b].abs() * inv_a + out.bending[b] * r_over_i;
+                    let shear_stress = out.shear[b] * inv_a + 0.5 * out.twisting[b] * r_over_i;
+                    let f = relax_bond(scheme, normal, shear_stress, youngs, shear, rate, exponent, rate_dt);
+                    if f.normal < 1.0 || f.twist < 1.0 {
+                        scale_loads(out, b, &deformation.get(b).axis, f.normal, f.twist);
+                        let mut relaxed = *bond;
+                        relaxed.relax(&kinematics.get(b), &deformation.get(b), f.normal, f.twist);
+                        crept.push((base + b, relaxed));
+                    }
+                }
+            }
             let stress = &mut columns.stress[base..base + n];
             for (b, (s, bond)) in stress.iter_mut().zip(bonds).enumerate() {
                 *s = bond.stress(&out.load(b));
@@ -278,8 +311,12 @@ impl BondEngine {
                 }
             }
         }
-        // necks grow after the pass: this step's loads used the old radius
+        // the rest states move after the pass (a broken bond's is dropped anyway)
         let bonds = self.store.bonds_mut();
+        for &(b, relaxed) in crept.iter() {
+            bonds[b] = relaxed;
+        }
+        stats.crept = crept.len();
         for &(b, r) in grown.iter() {
             if bonds[b].set_radius(r).is_ok() {
                 stats.grew += 1;
@@ -328,4 +365,32 @@ impl BondEngine {
         }
         formed
     }
+}
+
+/// Scales the loads of bond `b` in `out` to what creep leaves: the force
+/// and the bending moments by `normal`, the twisting moment (the part of
+/// the moments along `axis`) by `twist`, the stored energy by the larger
+/// square. Balance is kept: the bending moments and the force scale
+/// together, the twisting moments cancel on their own.
+fn scale_loads(out: &mut ForceBatch, b: usize, axis: &DVec3, normal: f64, twist: f64) {
+    let get = |a: &[[f64; BATCH]; 3]| DVec3::new(a[0][b], a[1][b], a[2][b]);
+    let set = |a: &mut [[f64; BATCH]; 3], v: DVec3| {
+        a[0][b] = v.x;
+        a[1][b] = v.y;
+        a[2][b] = v.z;
+    };
+    let split = |t: DVec3| {
+        let along = t.dot(*axis) * *axis;
+        normal * (t - along) + twist * along
+    };
+    let (f, ti, tj) = (get(&out.force), get(&out.torque_i), get(&out.torque_j));
+    set(&mut out.force, normal * f);
+    set(&mut out.torque_i, split(ti));
+    set(&mut out.torque_j, split(tj));
+    out.axial[b] *= normal;
+    out.shear[b] *= normal;
+    out.bending[b] *= normal;
+    out.twisting[b] *= twist;
+    let keep = normal.abs().max(twist.abs());
+    out.energy[b] *= keep * keep;
 }

@@ -454,6 +454,8 @@ impl Simulation {
         self.time += dt;
         self.step += 1;
         if self.needs_rebuild() {
+            // a state that is running away must not reach the grid
+            self.check_stability()?;
             self.rebuild();
         }
         self.compute_forces();

@@ -1,0 +1,214 @@
+//! Creeping bonds through the whole engine: steady creep at the Glen rate
+//! in tension, bending and torsion for scaled steps from far below to far
+//! above the relaxation time; relaxation at held strain; the explicit
+//! update's divergence caught by the stability monitor.
+
+mod common;
+use common::*;
+
+use snow_bond::creep::{relaxation_time, relaxed_stress, CreepLaw, CreepScheme, GlenCreep, ZERO_CELSIUS};
+use snow_bond::{BeamBond, BondModel};
+use snow_contact::normal::WaltonBraun;
+use snow_contact::tangential::CoulombSpring;
+use snow_contact::ContactModel;
+use snow_core::{Environment, Material, MaterialTable, MotionKind, ParticleSpec, ParticleTag, Particles};
+use snow_integrate::LocalDamping;
+use snow_sim::{RunError, Simulation, SimulationBuilder, TimeStep};
+
+const R: f64 = 0.5e-3;
+const RB: f64 = 0.3 * R;
+const L: f64 = 2.0 * R;
+const E: f64 = 9.0e9;
+
+fn contact() -> ContactModel {
+    ContactModel::new(
+        Box::new(WaltonBraun::from_restitution(1.0e5, 0.5).expect("valid")),
+        Box::new(CoulombSpring::new(2.0e4).expect("valid")),
+    )
+}
+
+/// Two bonded grains driven kinematically (both prescribed): grain 1 moves
+/// at `v` and the two spin at ∓`w`, at `celsius` with time scale `scale`.
+fn driven(v: DVec3, w: DVec3, celsius: f64, scale: f64, scheme: CreepScheme, dt: f64) -> Simulation {
+    let materials = MaterialTable::single(Material::ICE).expect("valid");
+    let mut p = Particles::new();
+    let specs = [
+        ParticleSpec::new(DVec3::ZERO, R).with_angular_velocity(-w),
+        ParticleSpec::new(DVec3::new(L, 0.0, 0.0), R)
+            .with_velocity(v)
+            .with_angular_velocity(w),
+    ];
+    for s in specs {
+        p.add(s.with_motion(MotionKind::Prescribed), &materials).expect("valid");
+    }
+    SimulationBuilder::new(p, materials, contact())
+        .bonds(BondModel::new(Box::new(BeamBond::ice())).with_creep(Box::new(GlenCreep::cuffey_paterson()), scheme))
+        .bond_touching(1.01, RB / R)
+        .environment(Environment::celsius(celsius, scale).expect("valid"))
+        .time_step(TimeStep::Fixed(dt))
+        .build()
+        .expect("valid scene")
+}
+
+/// Driven at a constant rate of the mode's rim strain, the bond settles at
+/// the stress whose Glen creep rate equals the driving rate: ε̇ = b σⁿ in
+/// tension and in bending (rim stress), γ̇ = 2 A τⁿ in torsion. Checked at
+/// −2, −10 and −20 °C with the scaled step S Δt at 1e-2, 1 and 1e3 times
+/// the relaxation time of the steady stress (backward Euler), within 1 % of
+/// the rate. The steady stress is 1 MPa, and 20 kPa at 1e3 τ_r so that the
+/// drive per step (ratio σ/(3E) of rim strain) stays small.
+#[test]
+fn driven_bonds_creep_at_the_glen_rate_in_every_mode() {
+    let ice = GlenCreep::cuffey_paterson();
+    let dt = 1e-7;
+    let mut worst: f64 = 0.0;
+    for celsius in [-2.0, -10.0, -20.0] {
+        let t = ZERO_CELSIUS + celsius;
+        let b = ice.uniaxial_coefficient(t);
+        for ratio in [1e-2, 1.0, 1e3] {
+            // the drive per step is ratio σ/(3E) of rim strain: keep it below 1e-3
+            let target: f64 = if ratio > 1.0 { 2.0e4 } else { 1.0e6 };
+            // the scaled step is `ratio` relaxation times of the steady stress
+            let tau = relaxation_time(E, b, 3.0, target);
+            let scale = ratio * tau / dt;
+            // scaled strain rates of the steady state, and the real-time drive
+            let axial_rate = b * target.powi(3);
+            let cases = [
+                ("tension", DVec3::new(axial_rate * scale * L, 0.0, 0.0), DVec3::ZERO),
+                // rim strain rate of pure bending: r_b · 2w / L
+                (
+                    "bending",
+                    DVec3::ZERO,
+                    DVec3::new(0.0, 0.0, 0.5 * axial_rate * scale * L / RB),
+                ),
+                // rim shear strain rate r_b · 2w / L = 2 A τⁿ
+                (
+                    "torsion",
+                    DVec3::ZERO,
+                    DVec3::new(
+                        0.5 * 2.0 * ice.rate_factor(t) * target.powi(3) * scale * L / RB,
+                        0.0,
+                        0.0,
+                    ),
+                ),
+            ];
+            for (mode, v, w) in cases {
+                let mut sim = driven(v, w, celsius, scale, CreepScheme::BackwardEuler, dt);
+                // elastic loading takes about n/ratio steps, relaxation a few tau
+                let steps = (20.0 / ratio.min(1.0)).max(200.0) as u64 * 3;
+                sim.run(steps).expect("stable");
+                let s = sim.bond_stresses()[0];
+                // the drive is a velocity: the strain rate falls as the bond lengthens
+                let length = (sim.particles().position[idx(&sim, 1)] - sim.particles().position[idx(&sim, 0)]).length();
+                let (got, want) = match mode {
+                    "torsion" => (
+                        2.0 * ice.rate_factor(t) * s.shear.powi(3),
+                        2.0 * ice.rate_factor(t) * target.powi(3),
+                    ),
+                    "tension" => (b * s.tensile.powi(3), axial_rate * L / length),
+                    _ => (b * s.tensile.powi(3), axial_rate),
+                };
+                worst = worst.max(rel(got, want));
+                assert!(
+                    rel(got, want) < 0.01,
+                    "{mode}, {celsius} °C, S dt = {ratio} tau: rate {got:e} vs {want:e}"
+                );
+            }
+        }
+    }
+    eprintln!("steady creep rates: largest error {worst:.2e}");
+}
+
+/// Held at a fixed stretch, the bond's stress relaxes as
+/// σ₀ (1 + 2 E b σ₀² t)^(−1/2) (n = 3) within 1 % over three decades of
+/// (scaled) time, with S Δt = τ_r(σ₀)/100.
+#[test]
+fn a_held_bond_relaxes_as_the_maxwell_glen_solution() {
+    let ice = GlenCreep::cuffey_paterson();
+    let t = ZERO_CELSIUS - 10.0;
+    let b = ice.uniaxial_coefficient(t);
+    let sigma0 = 2.0e6;
+    let tau = relaxation_time(E, b, 3.0, sigma0);
+    let dt = 1e-7;
+    let scale = tau / 100.0 / dt;
+    // stretched in one step to σ₀, then held
+    let stretch = sigma0 / E * L;
+    let mut sim = driven(
+        DVec3::new(stretch / dt, 0.0, 0.0),
+        DVec3::ZERO,
+        -10.0,
+        scale,
+        CreepScheme::BackwardEuler,
+        dt,
+    );
+    sim.step().expect("stable");
+    let j = idx(&sim, 1);
+    sim.particles_mut().velocity[j] = DVec3::ZERO;
+    let first = sim.bond_stresses()[0].tensile;
+    let mut elapsed = scale * dt;
+    for decade in [1.0, 10.0, 100.0, 1000.0] {
+        while elapsed < decade * tau {
+            sim.step().expect("stable");
+            elapsed += scale * dt;
+        }
+        let got = sim.bond_stresses()[0].tensile;
+        // the first step already relaxed from σ₀ by one implicit step
+        let want = relaxed_stress(sigma0, E, b, 3.0, elapsed);
+        eprintln!("t = {decade} tau: {got:e} vs {want:e} Pa");
+        assert!(rel(got, want) < 0.01, "t = {decade} tau: {got:e} vs {want:e}");
+    }
+    assert!(first < sigma0);
+}
+
+/// A free grain held by a creeping bond against a constant pull: backward
+/// Euler creeps steadily at any scaled step; forward Euler with the scaled
+/// step at ten relaxation times diverges, and the stability monitor stops
+/// the run with an error (no NaN reaches the state).
+#[test]
+fn explicit_creep_beyond_its_limit_is_stopped_by_the_monitor() {
+    let ice = GlenCreep::cuffey_paterson();
+    let t = ZERO_CELSIUS - 2.0;
+    let b = ice.uniaxial_coefficient(t);
+    let sigma: f64 = 1.0e6;
+    let force = sigma * std::f64::consts::PI * RB * RB;
+    let tau = relaxation_time(E, b, 3.0, sigma);
+    let run = |scheme: CreepScheme| -> Result<Simulation, RunError> {
+        let materials = MaterialTable::single(Material::ICE).expect("valid");
+        let mut p = Particles::new();
+        p.add(
+            ParticleSpec::new(DVec3::ZERO, R).with_motion(MotionKind::Fixed),
+            &materials,
+        )
+        .expect("valid");
+        p.add(ParticleSpec::new(DVec3::new(L, 0.0, 0.0), R), &materials)
+            .expect("valid");
+        let mut sim = SimulationBuilder::new(p, materials, contact())
+            .bonds(BondModel::new(Box::new(BeamBond::ice())).with_creep(Box::new(ice.clone()), scheme))
+            .bond_touching(1.01, RB / R)
+            .local_damping(LocalDamping::new(0.7).expect("valid"))
+            .build()
+            .expect("valid scene");
+        // settle elastically under the pull, then creep at S Δt = 10 tau
+        sim.set_load(ParticleTag(1), DVec3::new(force, 0.0, 0.0), DVec3::ZERO)
+            .expect("valid");
+        sim.run(20_000)?;
+        let scale = 10.0 * tau / sim.dt();
+        sim.set_environment(Environment::new(t, scale).expect("valid"));
+        sim.run(20_000)?;
+        Ok(sim)
+    };
+    let implicit = run(CreepScheme::BackwardEuler).expect("backward Euler is stable at any step");
+    let x = implicit.particles().position[idx(&implicit, 1)];
+    assert!(x.is_finite() && x.x > L, "the bond crept under tension: x = {x:?}");
+    match run(CreepScheme::ForwardEuler) {
+        Err(RunError::Unstable(e)) => {
+            eprintln!("forward Euler stopped: {e}");
+            assert!(e.value.is_finite());
+        }
+        Err(other) => panic!("unexpected error {other}"),
+        Ok(sim) => {
+            let p = sim.particles().position[idx(&sim, 1)];
+            panic!("forward Euler at 10 tau_r did not diverge: x = {p:?}")
+        }
+    }
+}
