@@ -399,7 +399,7 @@ pub fn relax_bond(
                 let ds = 1e-7 * s.max(1e-300);
                 let slope = (h(s + ds) - v) / ds;
                 let mut next = s - v / slope;
-                if !(next > lo && next < hi) || !slope.is_finite() {
+                if !(next > lo && next < hi && slope.is_finite()) {
                     next = 0.5 * (lo + hi);
                 }
                 if (next - s).abs() <= 1e-14 * s {
