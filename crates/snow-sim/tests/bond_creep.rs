@@ -212,3 +212,89 @@ fn explicit_creep_beyond_its_limit_is_stopped_by_the_monitor() {
         }
     }
 }
+
+/// Compression of a small creeping block (3 × 3 × 6 bonded grains) to a
+/// strain of 1e-3, the platen speeding up smoothly over the first fifth: loading S times faster with all creep rates S times
+/// faster gives the same stress–strain curve. Run A: S = 1; run B: loading
+/// 100 times faster with S = 100. The creep law is ice with A raised 1e4
+/// times, so that relaxation competes with loading within a short run. The
+/// curves differ by less than 1 % of the peak stress (RMS over the strain
+/// range) while the inertial number of the faster run stays below 1e-3.
+#[test]
+fn time_scaling_gives_the_same_stress_strain_curve() {
+    use snow_sim::scene::jittered_lattice;
+    let soft_ice = GlenCreep::arrhenius(3.0, 3.5e-21, ZERO_CELSIUS - 10.0, 60e3, 115e3).expect("valid");
+    let curve = |scale: f64, steps: u64| -> (Vec<(f64, f64)>, f64) {
+        let s = 2.0 * R;
+        let n = [3usize, 3, 6];
+        let max = DVec3::new(n[0] as f64, n[1] as f64, n[2] as f64) * s;
+        let x = jittered_lattice(DVec3::ZERO, max + 0.5 * s, R, s, 0.05 * R, n[0] * n[1] * n[2], 3);
+        let materials = MaterialTable::single(Material::ICE).expect("valid");
+        let mut p = Particles::new();
+        let mut top = Vec::new();
+        for xi in x {
+            let layer = ((xi.z - R) / s).round() as usize;
+            let motion = match layer {
+                0 => MotionKind::Fixed,
+                l if l == n[2] - 1 => MotionKind::Prescribed,
+                _ => MotionKind::Free,
+            };
+            let tag = p
+                .add(ParticleSpec::new(xi, R).with_motion(motion), &materials)
+                .expect("valid");
+            if layer == n[2] - 1 {
+                top.push(tag);
+            }
+        }
+        let height = (n[2] - 1) as f64 * s;
+        let area = max.x * max.y;
+        let mut sim = SimulationBuilder::new(p, materials, contact())
+            .bonds(
+                BondModel::new(Box::new(BeamBond::ice()))
+                    .with_creep(Box::new(soft_ice.clone()), CreepScheme::BackwardEuler),
+            )
+            .bond_touching(1.1, 0.4)
+            .local_damping(LocalDamping::new(0.5).expect("valid"))
+            .environment(Environment::celsius(-10.0, scale).expect("valid"))
+            .build()
+            .expect("valid scene");
+        let final_strain = 1e-3;
+        let samples = 20;
+        // the platen speeds up over the first 4 of 20 segments (no start shock)
+        let ramp = |k: usize| (k as f64 / 4.0).min(1.0);
+        let total: f64 = (1..=samples).map(ramp).sum();
+        let speed = final_strain * height * samples as f64 / (total * steps as f64 * sim.dt());
+        let mut out = Vec::new();
+        let mut strain = 0.0;
+        for k in 1..=samples {
+            for &t in &top {
+                let i = idx(&sim, t.0);
+                sim.particles_mut().velocity[i] = DVec3::new(0.0, 0.0, -speed * ramp(k));
+            }
+            sim.run(steps / samples as u64).expect("stable");
+            strain += final_strain * ramp(k) / total;
+            let force: f64 = top.iter().map(|&t| sim.particles().force[idx(&sim, t.0)].z).sum();
+            out.push((strain, force / area));
+        }
+        // inertial number I = ε̇ d √(ρ/p) at the peak stress
+        let rate = speed / height;
+        let peak = out.iter().map(|o| o.1).fold(0.0, f64::max);
+        let inertial = rate * 2.0 * R * (917.0 / peak).sqrt();
+        (out, inertial)
+    };
+    let (slow, i_slow) = curve(1.0, 160_000);
+    let (fast, i_fast) = curve(100.0, 1_600);
+    let peak = slow.iter().map(|o| o.1).fold(0.0, f64::max);
+    let rms = (slow.iter().zip(&fast).map(|(a, b)| (a.1 - b.1).powi(2)).sum::<f64>() / slow.len() as f64).sqrt();
+    let end_elastic = slow.last().map_or(0.0, |o| o.1);
+    eprintln!(
+        "peak {peak:.4e} Pa; RMS difference {:.3e} of peak; inertial numbers {i_slow:.1e} (S = 1), {i_fast:.1e} (S = 100)",
+        rms / peak
+    );
+    for (a, b) in slow.iter().zip(&fast).step_by(4) {
+        eprintln!("strain {:.2e}: {:.4e} vs {:.4e} Pa", a.0, a.1, b.1);
+    }
+    assert!(end_elastic > 0.0);
+    assert!(i_fast < 1e-3, "the faster run must stay quasi-static: I = {i_fast:e}");
+    assert!(rms < 0.01 * peak, "RMS {:.3e} of peak", rms / peak);
+}
