@@ -326,6 +326,32 @@ impl BondEngine {
         stats
     }
 
+    /// Grows every bond's neck by the sintering law over `duration` (s of
+    /// scaled time) at `temperature_k` (K), without load (ageing a sample
+    /// at rest). Returns how many necks grew.
+    pub(crate) fn age(&mut self, p: &Particles, temperature_k: f64, duration: f64) -> usize {
+        let Some(law) = self.model.sintering() else {
+            return 0;
+        };
+        let radius = p.radius();
+        let (ends, bonds) = (self.store.ends().to_vec(), self.store.bonds_mut());
+        let mut grew = 0;
+        for (bond, &[i, j]) in bonds.iter_mut().zip(&ends) {
+            let (ri, rj) = (radius[i as usize], radius[j as usize]);
+            let neck = Neck {
+                radius: bond.radius(),
+                grain_radius: ri.min(rj),
+                effective_radius: ri * rj / (ri + rj),
+                compression: 0.0,
+            };
+            let r = law.grow(&neck, temperature_k, duration);
+            if r > neck.radius && bond.set_radius(r).is_ok() {
+                grew += 1;
+            }
+        }
+        grew
+    }
+
     /// Removes the bonds that broke in the last pass and returns their keys
     /// with the dense indices of their grains (lower tag first).
     pub(crate) fn remove_broken(&mut self) -> Vec<(PairKey, [u32; 2])> {

@@ -232,6 +232,31 @@ impl Simulation {
         Ok(added)
     }
 
+    /// Ages the bonds at rest: every neck grows by the bond model's
+    /// sintering law over `duration` (s of physical time) at the current
+    /// temperature, as if the sample had rested that long (sintering laws
+    /// integrate exactly, so one call equals any number of steps). Lowers the
+    /// critical step for the thicker necks. Returns how many necks grew; an
+    /// error if `duration` is negative or not finite or the model has no
+    /// sintering law.
+    pub fn age_bonds(&mut self, duration: f64) -> Result<usize, ParamError> {
+        snow_core::error::check_non_negative("ageing time", duration, "s")?;
+        let temperature = self.environment.temperature_k();
+        let Some(engine) = self.bonds.as_mut() else {
+            return Err(ParamError::Inconsistent(
+                "this simulation has no bond model to age".into(),
+            ));
+        };
+        if engine.model().sintering().is_none() {
+            return Err(ParamError::Inconsistent(
+                "the bond model has no sintering law (BondModel::with_sintering) to age the bonds with".into(),
+            ));
+        }
+        let grew = engine.age(&self.particles, temperature, duration);
+        self.include_bonds_in_critical_step();
+        Ok(grew)
+    }
+
     /// Applies a constant force `force` (N) and moment `torque` (N m) to
     /// grain `grain` from now on, replacing any load it had.
     pub fn set_load(&mut self, grain: ParticleTag, force: DVec3, torque: DVec3) -> Result<(), ParamError> {

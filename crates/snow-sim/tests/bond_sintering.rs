@@ -87,3 +87,54 @@ fn a_sintering_neck_grows_stiffens_and_strengthens() {
     assert!(rel(e.load.axial, strength) < 0.01, "{:e} vs {strength:e}", e.load.axial);
     assert_eq!(e.grains, [ParticleTag(0), tag]);
 }
+
+/// Ageing a sample at rest for a day grows every neck to what the law gives
+/// for a day, and a model without a sintering law refuses to age.
+#[test]
+fn ageing_grows_every_neck_by_the_law() {
+    let materials = MaterialTable::single(Material::ICE).expect("valid");
+    let mut p = Particles::new();
+    for k in 0..4 {
+        p.add(
+            ParticleSpec::new(DVec3::new(2.0 * R * k as f64, 0.0, 0.0), R),
+            &materials,
+        )
+        .expect("valid");
+    }
+    let contact = || {
+        ContactModel::new(
+            Box::new(WaltonBraun::from_restitution(1.0e5, 0.5).expect("valid")),
+            Box::new(CoulombSpring::new(2.0e4).expect("valid")),
+        )
+    };
+    let law = HobbsMason::default();
+    let mut sim = SimulationBuilder::new(p.clone(), materials.clone(), contact())
+        .bonds(BondModel::new(Box::new(BeamBond::ice())).with_sintering(Box::new(law.clone())))
+        .bond_touching(1.01, 0.05)
+        .environment(Environment::celsius(-10.0, 1.0).expect("valid"))
+        .build()
+        .expect("valid scene");
+    let day = 86_400.0;
+    assert_eq!(sim.age_bonds(day).expect("ages"), 3);
+    let want = law.grow(
+        &Neck {
+            radius: 0.05 * R,
+            grain_radius: R,
+            effective_radius: 0.5 * R,
+            compression: 0.0,
+        },
+        ZERO_CELSIUS - 10.0,
+        day,
+    );
+    for b in sim.bonds().expect("bonds").bonds() {
+        assert!(rel(b.radius(), want) < 1e-12, "{:e} vs {want:e}", b.radius());
+    }
+    assert!(sim.age_bonds(-1.0).is_err());
+    let mut plain = SimulationBuilder::new(p, materials, contact())
+        .bonds(BondModel::new(Box::new(BeamBond::ice())))
+        .bond_touching(1.01, 0.05)
+        .build()
+        .expect("valid scene");
+    let e = plain.age_bonds(day).expect_err("no sintering law");
+    assert!(e.to_string().contains("sintering"), "{e}");
+}
