@@ -32,6 +32,9 @@ pub struct StepContext {
     pub time: f64,
     /// Temperature and time scaling of the scene.
     pub environment: Environment,
+    /// Physical time: the simulated time with every step counted S times,
+    /// Σ S Δt, s (equal to `time` without time scaling).
+    pub physical_time: f64,
 }
 
 impl StepContext {
@@ -42,7 +45,14 @@ impl StepContext {
             dt,
             time,
             environment: Environment::default(),
+            physical_time: time,
         }
+    }
+
+    /// The same context at physical time `physical_time` (s).
+    pub fn at_physical_time(mut self, physical_time: f64) -> Self {
+        self.physical_time = physical_time;
+        self
     }
 
     /// The same context in the environment `environment`.

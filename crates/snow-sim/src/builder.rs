@@ -386,6 +386,7 @@ impl SimulationBuilder {
             loads: Vec::new(),
             sustained: Vec::new(),
             environment: self.environment,
+            physical_time: 0.0,
         };
         sim.refresh();
         sim.initial_energy = sim.energies().mechanical();

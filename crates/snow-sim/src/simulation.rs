@@ -61,6 +61,7 @@ pub struct Simulation {
     pub(crate) loads: Vec<PointLoad>,
     pub(crate) sustained: Vec<(usize, ContactState)>,
     pub(crate) environment: Environment,
+    pub(crate) physical_time: f64,
 }
 
 /// A constant external force and moment on one grain.
@@ -119,6 +120,12 @@ impl Simulation {
     /// Simulated time, s.
     pub fn time(&self) -> f64 {
         self.time
+    }
+
+    /// Physical time Σ S Δt: simulated time with each step counted S times
+    /// under time scaling, s.
+    pub fn physical_time(&self) -> f64 {
+        self.physical_time
     }
 
     /// Steps taken.
@@ -361,7 +368,9 @@ impl Simulation {
 
     pub(crate) fn compute_forces(&mut self) {
         self.wall_force.iter_mut().for_each(|f| *f = DVec3::ZERO);
-        let ctx = StepContext::new(self.dt, self.time).in_environment(self.environment);
+        let ctx = StepContext::new(self.dt, self.time)
+            .in_environment(self.environment)
+            .at_physical_time(self.physical_time);
         self.stats = self.engine.compute(
             &self.model,
             &ctx,
@@ -477,6 +486,7 @@ impl Simulation {
             w.advance(dt);
         }
         self.time += dt;
+        self.physical_time += self.environment.time_scale() * dt;
         self.step += 1;
         if self.needs_rebuild() {
             // a state that is running away must not reach the grid

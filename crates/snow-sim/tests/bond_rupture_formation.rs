@@ -273,6 +273,7 @@ fn formation_waits_one_s_th_of_the_time_under_time_scaling() {
         (sim.time() - touched.expect("touched"), sim.dt())
     };
     let (one, dt) = contact_time(1.0);
+    // physical time runs S times faster than simulated time
     let (ten, _) = contact_time(10.0);
     assert!((one - formation_time).abs() <= 2.0 * dt, "S = 1: {one:e} s");
     assert!((ten - formation_time / 10.0).abs() <= 2.0 * dt, "S = 10: {ten:e} s");

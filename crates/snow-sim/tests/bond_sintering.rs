@@ -138,3 +138,24 @@ fn ageing_grows_every_neck_by_the_law() {
     let e = plain.age_bonds(day).expect_err("no sintering law");
     assert!(e.to_string().contains("sintering"), "{e}");
 }
+
+#[test]
+fn physical_time_counts_each_step_s_times() {
+    let materials = MaterialTable::single(Material::ICE).expect("valid");
+    let mut p = Particles::new();
+    p.add(ParticleSpec::new(DVec3::ZERO, R), &materials).expect("valid");
+    let contact = ContactModel::new(
+        Box::new(WaltonBraun::from_restitution(1.0e5, 0.5).expect("valid")),
+        Box::new(CoulombSpring::new(2.0e4).expect("valid")),
+    );
+    let mut sim = SimulationBuilder::new(p, materials, contact)
+        .environment(Environment::celsius(-2.0, 50.0).expect("valid"))
+        .time_step(snow_sim::TimeStep::Fixed(1e-6))
+        .build()
+        .expect("valid scene");
+    sim.run(100).expect("stable");
+    sim.set_environment(Environment::celsius(-2.0, 1.0).expect("valid"));
+    sim.run(100).expect("stable");
+    assert!(rel(sim.time(), 2e-4) < 1e-12);
+    assert!(rel(sim.physical_time(), 50.0 * 1e-4 + 1e-4) < 1e-12);
+}
