@@ -14,6 +14,7 @@ mod energy;
 mod engine;
 mod error;
 pub mod output;
+pub mod sample;
 pub mod scene;
 mod simulation;
 
