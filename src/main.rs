@@ -1,8 +1,12 @@
 //! The `snow-dem` command line.
 //!
+//! `snow-dem compress` runs the unconfined compression experiment on a
+//! snow sample and writes its stress–strain series, plots, VTK snapshots
+//! and summary; `snow-dem sweep` runs it for several strain rates;
 //! `snow-dem settle` drops a column of ice grains into a box under gravity
-//! (Walton–Braun contact with Coulomb friction) and writes the energy time
-//! series (CSV) and VTK snapshots of the grains.
+//! and writes the energy time series and VTK snapshots.
+
+mod compress;
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -21,6 +25,10 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    /// Unconfined compression of a snow sample.
+    Compress(compress::CompressArgs),
+    /// Unconfined compression at several strain rates, with a comparison plot.
+    Sweep(compress::SweepArgs),
     /// Settle a column of ice grains in a box under gravity.
     Settle(SettleArgs),
 }
@@ -66,6 +74,8 @@ fn main() {
 
 fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
     match cli.command {
+        Command::Compress(args) => compress::compress(args),
+        Command::Sweep(args) => compress::sweep(args),
         Command::Settle(args) => settle(args),
     }
 }

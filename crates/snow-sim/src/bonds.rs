@@ -59,7 +59,27 @@ pub(crate) struct BondEngine {
     broken: Vec<(usize, RuptureEvent)>,
     scratch: BondScratch,
     formed: usize,
+    slow: SlowClocks,
 }
+
+/// Scaled time accumulated since creep and sintering were last applied.
+///
+/// Both are slow against the step: they are applied only once their effect
+/// on the most affected bond has grown to [`SLOW_STEP`] (backward-Euler
+/// creep and exact sintering are stable and accurate for such steps), which
+/// keeps their cost off the steps in which they would change nothing.
+#[derive(Debug, Clone, Copy, Default)]
+struct SlowClocks {
+    creep: f64,
+    sintering: f64,
+    /// Largest equivalent rim stress of the last pass, Pa.
+    max_equivalent_stress: f64,
+    /// Thinnest neck and its grain radius at the last sintering, m.
+    thinnest: Option<(f64, f64)>,
+}
+
+/// Largest relative change a slow process makes in one application.
+const SLOW_STEP: f64 = 1e-3;
 
 /// Effective mass and moment of inertia of grains `a` and `b`.
 fn pair_inertia(p: &Particles, a: usize, b: usize) -> (f64, f64) {
@@ -88,6 +108,7 @@ impl BondEngine {
             broken: Vec::new(),
             scratch: BondScratch::default(),
             formed: 0,
+            slow: SlowClocks::default(),
         }
     }
 
@@ -213,12 +234,44 @@ impl BondEngine {
         grown.clear();
         crept.clear();
         // creep needs the law's moduli
+        let (temperature, rate_dt) = (ctx.environment.temperature_k(), ctx.rate_dt());
+        let slow = &mut self.slow;
+        // creep, when its relaxation of the most stressed bond is worth a step
+        slow.creep += rate_dt;
         let creep = self
             .model
             .creep()
-            .and_then(|(c, scheme)| law.moduli().map(|m| (c, scheme, m)));
-        let sintering = self.model.sintering();
-        let (temperature, rate_dt) = (ctx.environment.temperature_k(), ctx.rate_dt());
+            .and_then(|(c, scheme)| law.moduli().map(|m| (c, scheme, m)))
+            .filter(|(c, _, (youngs, shear))| {
+                let p = c.uniaxial_coefficient(temperature)
+                    * slow.creep
+                    * slow.max_equivalent_stress.powf(c.exponent() - 1.0);
+                youngs.max(3.0 * shear) * p >= SLOW_STEP || slow.max_equivalent_stress == 0.0
+            });
+        let creep_dt = slow.creep;
+        if creep.is_some() {
+            slow.creep = 0.0;
+        }
+        // sintering, when the thinnest neck would grow by a relative SLOW_STEP
+        slow.sintering += rate_dt;
+        let sintering = self.model.sintering().filter(|law| match slow.thinnest {
+            None => true,
+            Some((x, r)) => {
+                let neck = Neck {
+                    radius: x,
+                    grain_radius: r,
+                    effective_radius: 0.5 * r,
+                    compression: 0.0,
+                };
+                law.grow(&neck, temperature, slow.sintering) >= x * (1.0 + SLOW_STEP)
+            }
+        });
+        let sinter_dt = slow.sintering;
+        if sintering.is_some() {
+            slow.sintering = 0.0;
+            slow.thinnest = None;
+        }
+        let mut max_equivalent: f64 = 0.0;
         let velocities = law.uses_velocities();
         let mut history_rest: &mut [f64] = columns.history;
         for (c, (bonds, ends)) in columns.bonds.chunks(BATCH).zip(columns.ends.chunks(BATCH)).enumerate() {
@@ -254,7 +307,7 @@ impl BondEngine {
                     let r_over_i = 4.0 * inv_a / r;
                     let normal = out.axial[b].abs() * inv_a + out.bending[b] * r_over_i;
                     let shear_stress = out.shear[b] * inv_a + 0.5 * out.twisting[b] * r_over_i;
-                    let f = relax_bond(scheme, normal, shear_stress, youngs, shear, rate, exponent, rate_dt);
+                    let f = relax_bond(scheme, normal, shear_stress, youngs, shear, rate, exponent, creep_dt);
                     if f.normal < 1.0 || f.twist < 1.0 {
                         scale_loads(out, b, &deformation.get(b).axis, f.normal, f.twist);
                         let mut relaxed = *bond;
@@ -266,6 +319,10 @@ impl BondEngine {
             let stress = &mut columns.stress[base..base + n];
             for (b, (s, bond)) in stress.iter_mut().zip(bonds).enumerate() {
                 *s = bond.stress(&out.load(b));
+                // equivalent rim stress √(σ_N² + 3τ²), with σ_N from |F_n|
+                let bending = s.tensile - out.axial[b] / bond.area();
+                let normal = out.axial[b].abs() / bond.area() + bending;
+                max_equivalent = max_equivalent.max(normal * normal + 3.0 * s.shear * s.shear);
             }
             broken.clear();
             rupture.check_batch(bonds, out, stress, broken);
@@ -304,13 +361,18 @@ impl BondEngine {
                         effective_radius: ri * rj / (ri + rj),
                         compression: (-out.axial[b]).max(0.0),
                     };
-                    let r = law.grow(&neck, temperature, rate_dt);
+                    let r = law.grow(&neck, temperature, sinter_dt);
                     if r > neck.radius {
                         grown.push((base + b, r));
+                    }
+                    let thinnest = self.slow.thinnest.get_or_insert((r, neck.grain_radius));
+                    if r < thinnest.0 {
+                        *thinnest = (r, neck.grain_radius);
                     }
                 }
             }
         }
+        self.slow.max_equivalent_stress = max_equivalent.sqrt();
         // the rest states move after the pass (a broken bond's is dropped anyway)
         let bonds = self.store.bonds_mut();
         for &(b, relaxed) in crept.iter() {

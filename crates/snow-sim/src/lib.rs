@@ -10,6 +10,7 @@
 
 mod bonds;
 mod builder;
+pub mod compression;
 mod energy;
 mod engine;
 mod error;

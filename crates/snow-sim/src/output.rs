@@ -119,3 +119,146 @@ pub fn write_vtk(sim: &Simulation, path: &Path) -> std::io::Result<()> {
     }
     w.flush()
 }
+
+/// Writes the bonds as a legacy VTK poly-data file of lines between grain
+/// centres, with cell data `tensile_stress` and `shear_stress` (Pa, peak
+/// rim stresses of the last pass) and `broken` (0 for intact bonds, 1 for
+/// the bonds broken so far, drawn between the grains' current centres).
+pub fn write_bonds_vtk(sim: &Simulation, path: &Path) -> std::io::Result<()> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    let p = sim.particles();
+    let n = p.len();
+    let mut lines: Vec<([usize; 2], f64, f64, u8)> = Vec::new();
+    if let Some(store) = sim.bonds() {
+        for (&[i, j], s) in store.ends().iter().zip(store.stresses()) {
+            lines.push(([i as usize, j as usize], s.tensile, s.shear, 0));
+        }
+    }
+    for e in sim.ruptures() {
+        if let (Some(i), Some(j)) = (p.index_of(e.grains[0]), p.index_of(e.grains[1])) {
+            lines.push(([i, j], e.stress.tensile, e.stress.shear, 1));
+        }
+    }
+    let mut w = BufWriter::new(File::create(path)?);
+    writeln!(w, "# vtk DataFile Version 3.0")?;
+    writeln!(w, "snow-dem bonds at t = {:e} s", sim.time())?;
+    writeln!(w, "ASCII\nDATASET POLYDATA\nPOINTS {n} double")?;
+    for x in &p.position {
+        writeln!(w, "{:e} {:e} {:e}", x.x, x.y, x.z)?;
+    }
+    writeln!(w, "LINES {} {}", lines.len(), 3 * lines.len())?;
+    for ([i, j], ..) in &lines {
+        writeln!(w, "2 {i} {j}")?;
+    }
+    writeln!(w, "CELL_DATA {}", lines.len())?;
+    writeln!(w, "SCALARS tensile_stress double 1\nLOOKUP_TABLE default")?;
+    for l in &lines {
+        writeln!(w, "{:e}", l.1)?;
+    }
+    writeln!(w, "SCALARS shear_stress double 1\nLOOKUP_TABLE default")?;
+    for l in &lines {
+        writeln!(w, "{:e}", l.2)?;
+    }
+    writeln!(w, "SCALARS broken int 1\nLOOKUP_TABLE default")?;
+    for l in &lines {
+        writeln!(w, "{}", l.3)?;
+    }
+    w.flush()
+}
+
+/// One labelled stress–strain curve: (strain, stress in Pa) points.
+pub type Curve<'a> = (&'a str, Vec<(f64, f64)>);
+
+fn plot<DB: plotters::prelude::DrawingBackend>(
+    root: plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    curves: &[Curve<'_>],
+    text: bool,
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    use plotters::prelude::*;
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let x_max = curves
+        .iter()
+        .flat_map(|c| c.1.iter().map(|p| p.0))
+        .fold(0.0, f64::max)
+        .max(1e-12);
+    let y_max = curves
+        .iter()
+        .flat_map(|c| c.1.iter().map(|p| p.1 / 1e3))
+        .fold(0.0, f64::max)
+        .max(1e-12)
+        * 1.1;
+    let colours = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
+    let mut builder = ChartBuilder::on(&root);
+    builder.margin(20);
+    if text {
+        builder
+            .caption("unconfined compression", ("sans-serif", 22))
+            .x_label_area_size(45)
+            .y_label_area_size(65);
+    }
+    let mut chart = builder
+        .build_cartesian_2d(0.0..x_max, 0.0..y_max)
+        .map_err(|e| e.to_string())?;
+    if text {
+        chart
+            .configure_mesh()
+            .x_desc("axial strain")
+            .y_desc("axial stress (kPa)")
+            .draw()
+            .map_err(|e| e.to_string())?;
+    } else {
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .disable_y_mesh()
+            .x_labels(0)
+            .y_labels(0)
+            .draw()
+            .map_err(|e| e.to_string())?;
+    }
+    for (k, (label, points)) in curves.iter().enumerate() {
+        let colour = colours[k % colours.len()];
+        let series = chart
+            .draw_series(LineSeries::new(
+                points.iter().map(|p| (p.0, p.1 / 1e3)),
+                colour.stroke_width(2),
+            ))
+            .map_err(|e| e.to_string())?;
+        if text {
+            series
+                .label(label.to_string())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour));
+        }
+    }
+    if text && curves.len() > 1 {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| e.to_string())?;
+    }
+    root.present().map_err(|e| e.to_string())
+}
+
+/// Writes stress–strain curves as an SVG plot with axes, labels and a
+/// legend.
+pub fn write_stress_strain_svg(path: &Path, curves: &[Curve<'_>]) -> Result<(), String> {
+    use plotters::prelude::*;
+    let root = SVGBackend::new(path, (900, 600)).into_drawing_area();
+    plot(root, curves, true)
+}
+
+/// Writes stress–strain curves as a PNG plot (the curves over a frame; the
+/// labelled version is the SVG, as the bitmap backend is built without
+/// fonts).
+pub fn write_stress_strain_png(path: &Path, curves: &[Curve<'_>]) -> Result<(), String> {
+    use plotters::prelude::*;
+    let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
+    plot(root, curves, false)
+}

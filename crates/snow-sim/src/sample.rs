@@ -29,7 +29,8 @@ use snow_core::{MaterialTable, ParamError, ParticleSpec, ParticleTag, Particles}
 use crate::scene::SplitMix64;
 
 /// What sample to build.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct SampleSpec {
     /// Cylinder diameter, m.
     pub diameter: f64,
@@ -64,7 +65,7 @@ impl Default for SampleSpec {
 }
 
 /// What the generator reached.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct SampleReport {
     /// Grains.
     pub grains: usize,

@@ -16,7 +16,8 @@ const R: f64 = 0.5e-3;
 
 /// A bond of r_b = 0.05 r between a fixed and a prescribed grain, at −5 °C
 /// with time scale S = 1e6: after n steps its radius is what the law gives
-/// for S n Δt of sintering (to 1e-9), the critical step has dropped, and
+/// for S n Δt of sintering (to the 1e-3 that may be pending between
+/// applications), the critical step has dropped, and
 /// pulled apart it breaks at σ_t π r_b² of its grown radius (1 %).
 #[test]
 fn a_sintering_neck_grows_stiffens_and_strengthens() {
@@ -68,7 +69,12 @@ fn a_sintering_neck_grows_stiffens_and_strengthens() {
         "neck {r0:e} -> {grown:e} m (law {want:e}); critical step {critical0:e} -> {:e} s",
         sim.critical_dt()
     );
-    assert!(rel(grown, want) < 1e-9, "{grown:e} vs {want:e}");
+    // sintering is applied once it has grown the neck by 1e-3: up to that
+    // much may still be pending
+    assert!(
+        grown <= want * (1.0 + 1e-12) && rel(grown, want) < 1e-3,
+        "{grown:e} vs {want:e}"
+    );
     assert!(grown > 1.5 * r0);
     assert!(sim.critical_dt() < critical0, "a thicker neck is stiffer");
 

@@ -1,0 +1,474 @@
+//! The unconfined compression experiment: a snow sample between two
+//! platens, the bottom one fixed, the top one moving down at the strain
+//! rate times the sample height; lateral surface free.
+//!
+//! Quasi-static acceleration: the run uses a time-scaling factor S (every
+//! rate law runs S times faster, and so does the platen), given or chosen
+//! as the largest S that keeps the inertial number I = S ε̇ d √(ρ_i/p)
+//! below half its limit at a reference stress (1 kPa by default). The run
+//! computes I throughout, with the running peak of the axial stress as the
+//! stress scale (the current stress passes through zero in every stress
+//! drop of a brittle test), and stops with [`CompressionError::Inertia`] if
+//! it exceeds the limit past the first tenth of the strain, or only counts
+//! the excess when asked to warn.
+
+use std::time::Instant;
+
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+use snow_bond::creep::{CreepScheme, GlenCreep};
+use snow_bond::{BeamBond, BondModel, MaxStress, SustainedContact};
+use snow_contact::normal::WaltonBraun;
+use snow_contact::tangential::CoulombSpring;
+use snow_contact::ContactModel;
+use snow_core::error::check_positive;
+use snow_core::{Environment, Material, MaterialTable, ParamError, Wall};
+use snow_integrate::LocalDamping;
+use thiserror::Error;
+
+use crate::error::{RunError, SetupError};
+use crate::sample::{generate, SampleReport, SampleSpec};
+use crate::{Simulation, SimulationBuilder};
+
+/// How the time-scaling factor is chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TimeScale {
+    /// The largest S with I ≤ half the limit at the reference stress.
+    Auto,
+    /// This S (≥ 1).
+    Fixed(f64),
+}
+
+/// What to do when the inertial number exceeds its limit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum OnInertia {
+    /// Stop with [`CompressionError::Inertia`].
+    Stop,
+    /// Go on, counting the records above the limit.
+    Warn,
+}
+
+/// An unconfined compression test.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CompressionSpec {
+    /// The sample.
+    #[serde(skip)]
+    pub sample: SampleSpec,
+    /// Physical axial strain rate, 1/s.
+    pub strain_rate: f64,
+    /// Temperature, °C.
+    pub temperature_celsius: f64,
+    /// Axial strain at which the test ends.
+    pub final_strain: f64,
+    /// Time-scaling factor S.
+    pub time_scale: TimeScale,
+    /// Largest inertial number allowed.
+    pub inertial_limit: f64,
+    /// Reference axial stress for the automatic S, Pa.
+    pub reference_stress: f64,
+    /// What to do above the inertial limit.
+    pub on_inertia: OnInertia,
+    /// Sintering age of the sample at rest before the test, s (0: none).
+    pub age: f64,
+    /// Bond tensile and shear strength, Pa.
+    pub bond_strength: f64,
+    /// Whether bonds creep (Glen, backward Euler).
+    pub creep: bool,
+    /// Contact time after which touching grains freeze into a bond, s of
+    /// physical time (0: no new bonds).
+    pub formation_time: f64,
+    /// Records (rows of the stress–strain series).
+    pub records: usize,
+    /// Worker threads (0: rayon's default).
+    pub threads: usize,
+}
+
+impl Default for CompressionSpec {
+    fn default() -> Self {
+        Self {
+            sample: SampleSpec::default(),
+            strain_rate: 4e-2,
+            temperature_celsius: -2.0,
+            final_strain: 0.05,
+            time_scale: TimeScale::Auto,
+            inertial_limit: 1e-3,
+            reference_stress: 1e3,
+            on_inertia: OnInertia::Stop,
+            age: 0.0,
+            bond_strength: 1.1e6,
+            creep: true,
+            formation_time: 1.0,
+            records: 200,
+            threads: 0,
+        }
+    }
+}
+
+/// One row of the stress–strain series.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct CompressionRecord {
+    /// Axial strain (platen displacement / initial height).
+    pub strain: f64,
+    /// Axial stress: top platen force / initial cross-section, Pa
+    /// (compression positive).
+    pub stress_pa: f64,
+    /// Axial force on the top platen, N.
+    pub top_force_n: f64,
+    /// Axial force on the bottom platen, N.
+    pub bottom_force_n: f64,
+    /// Bonds broken so far.
+    pub broken_bonds: usize,
+    /// Intact bonds.
+    pub bonds: usize,
+    /// Bonds formed during the test so far.
+    pub formed_bonds: usize,
+    /// Kinetic energy, J.
+    pub kinetic_j: f64,
+    /// Elastic energy in contacts and bonds, J.
+    pub stored_j: f64,
+    /// Energy dissipated so far, J.
+    pub dissipated_j: f64,
+    /// Inertial number S ε̇ d √(ρ_i / running peak stress).
+    pub inertial_number: f64,
+    /// Physical time, s.
+    pub physical_time_s: f64,
+}
+
+/// The series' column names, in order.
+pub const RECORD_COLUMNS: [&str; 12] = [
+    "strain",
+    "stress_pa",
+    "top_force_n",
+    "bottom_force_n",
+    "broken_bonds",
+    "bonds",
+    "formed_bonds",
+    "kinetic_j",
+    "stored_j",
+    "dissipated_j",
+    "inertial_number",
+    "physical_time_s",
+];
+
+impl CompressionRecord {
+    /// The values in the order of [`RECORD_COLUMNS`].
+    pub fn values(&self) -> [f64; 12] {
+        [
+            self.strain,
+            self.stress_pa,
+            self.top_force_n,
+            self.bottom_force_n,
+            self.broken_bonds as f64,
+            self.bonds as f64,
+            self.formed_bonds as f64,
+            self.kinetic_j,
+            self.stored_j,
+            self.dissipated_j,
+            self.inertial_number,
+            self.physical_time_s,
+        ]
+    }
+}
+
+/// What a test found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CompressionSummary {
+    /// Largest axial stress, Pa.
+    pub peak_stress_pa: f64,
+    /// Strain at the largest stress.
+    pub strain_at_peak: f64,
+    /// Mean stress over the last quarter of the strain range, Pa.
+    pub plateau_stress_pa: f64,
+    /// Drops of the stress by more than 10 % of the peak between records.
+    pub stress_drops: usize,
+    /// `"brittle"` (two or more drops, or the stress ends below half the
+    /// peak) or `"ductile"`.
+    pub regime: String,
+    /// Time-scaling factor used.
+    pub time_scale: f64,
+    /// Largest inertial number met.
+    pub max_inertial_number: f64,
+    /// Records above the inertial limit (with [`OnInertia::Warn`]).
+    pub inertia_warnings: usize,
+    /// Grains.
+    pub grains: usize,
+    /// Bonds at the start.
+    pub bonds: usize,
+    /// Bonds broken.
+    pub broken_bonds: usize,
+    /// Steps taken.
+    pub steps: u64,
+    /// Time step, s.
+    pub dt: f64,
+    /// Wall-clock time of the loading, s.
+    pub wall_time_s: f64,
+    /// The sample as generated.
+    pub sample: SampleReport,
+}
+
+/// Why a test stopped.
+#[derive(Debug, Error)]
+pub enum CompressionError {
+    /// A parameter out of range.
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    /// The scene could not be built.
+    #[error(transparent)]
+    Setup(#[from] SetupError),
+    /// The run diverged.
+    #[error(transparent)]
+    Run(#[from] RunError),
+    /// The loading is too fast for a quasi-static test.
+    #[error(
+        "inertial number {inertial:.3e} exceeds the limit {limit:.1e} at strain {strain:.4} with time scale \
+         S = {time_scale:.4e}: the test is no longer quasi-static; use S <= {suggested:.4e} \
+         (or --on-inertia warn to go on)"
+    )]
+    Inertia {
+        /// Inertial number met.
+        inertial: f64,
+        /// The limit.
+        limit: f64,
+        /// Strain.
+        strain: f64,
+        /// S used.
+        time_scale: f64,
+        /// S that would meet the limit.
+        suggested: f64,
+    },
+    /// An observer failed.
+    #[error("observer failed: {0}")]
+    Observer(String),
+}
+
+/// The result of a test.
+#[derive(Debug, Clone)]
+pub struct CompressionResult {
+    /// The stress–strain series.
+    pub records: Vec<CompressionRecord>,
+    /// What it found.
+    pub summary: CompressionSummary,
+}
+
+/// The time-scaling factor for `spec`: the fixed one, or the largest S with
+/// I = S ε̇ d √(ρ_i/p_ref) at half the limit (at least 1).
+pub fn time_scale_for(spec: &CompressionSpec) -> f64 {
+    match spec.time_scale {
+        TimeScale::Fixed(s) => s,
+        TimeScale::Auto => {
+            let d = 2.0 * spec.sample.grain_radius;
+            let i_at_one = spec.strain_rate * d * (Material::ICE.density / spec.reference_stress).sqrt();
+            (0.5 * spec.inertial_limit / i_at_one).max(1.0)
+        }
+    }
+}
+
+/// Heights of the platens that just touch the lowest and the highest
+/// grain, m.
+fn platen_heights(p: &snow_core::Particles) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for (x, r) in p.position.iter().zip(p.radius()) {
+        lo = lo.min(x.z - r);
+        hi = hi.max(x.z + r);
+    }
+    (lo, hi)
+}
+
+/// Builds the sample and the simulation of `spec`, with time scale `scale`.
+pub fn build(spec: &CompressionSpec, scale: f64) -> Result<(Simulation, SampleReport), CompressionError> {
+    check_positive("strain rate", spec.strain_rate, "1/s")?;
+    snow_core::error::check_half_open("final strain", spec.final_strain, 0.0, 0.9, "1", "(0, 0.9]")?;
+    check_positive("inertial-number limit", spec.inertial_limit, "1")?;
+    check_positive("bond strength", spec.bond_strength, "Pa")?;
+    snow_core::error::check_non_negative("sample age", spec.age, "s")?;
+    snow_core::error::check_non_negative("bond formation time", spec.formation_time, "s")?;
+    let materials = MaterialTable::single(Material::ICE)?;
+    let sample = generate(&spec.sample, &materials)?;
+    let env = Environment::celsius(spec.temperature_celsius, scale)?;
+    let r = spec.sample.grain_radius;
+    // contact: Walton–Braun, k1 below a bond's axial stiffness, so that the
+    // bonds (not the contacts' unloading stiffness k1/e²) set the step
+    let k1 = 2.0e5;
+    let contact = ContactModel::new(
+        Box::new(WaltonBraun::from_restitution(k1, 0.5)?),
+        Box::new(CoulombSpring::new(2.0 / 7.0 * k1)?.with_friction(0.3)?),
+    );
+    let mut bonds = BondModel::new(Box::new(BeamBond::ice()))
+        .with_rupture(Box::new(MaxStress::new(spec.bond_strength, spec.bond_strength)?))
+        .with_sintering(Box::new(snow_bond::HobbsMason::default()));
+    if spec.creep {
+        bonds = bonds.with_creep(Box::new(GlenCreep::cuffey_paterson()), CreepScheme::BackwardEuler);
+    }
+    if spec.formation_time > 0.0 {
+        bonds = bonds.with_formation(Box::new(SustainedContact::new(spec.formation_time, 1e-4, 1.0)?));
+    }
+    // platens touching the lowest and highest grain, without overlap
+    let (bottom, top) = platen_heights(&sample.particles);
+    let mut builder = SimulationBuilder::new(sample.particles, materials, contact)
+        .bonds(bonds)
+        .bond_pairs(sample.bonds)
+        .walls([
+            Wall::new(DVec3::new(0.0, 0.0, bottom), DVec3::Z)?,
+            Wall::new(DVec3::new(0.0, 0.0, top), -DVec3::Z)?,
+        ])
+        .environment(env)
+        .local_damping(LocalDamping::new(0.2)?)
+        .skin(0.2 * r);
+    if spec.threads > 0 {
+        builder = builder.threads(spec.threads);
+    }
+    let mut sim = builder.build()?;
+    if spec.age > 0.0 {
+        sim.age_bonds(spec.age)?;
+    }
+    Ok((sim, sample.report))
+}
+
+/// Runs the test `spec`, calling `observe` after every record (for
+/// progress, snapshots) with the simulation and the record.
+pub fn run(
+    spec: &CompressionSpec,
+    observe: &mut dyn FnMut(&Simulation, &CompressionRecord) -> Result<(), String>,
+) -> Result<CompressionResult, CompressionError> {
+    let scale = time_scale_for(spec);
+    let (mut sim, report) = build(spec, scale)?;
+    let height = sim.walls()[1].point().z - sim.walls()[0].point().z;
+    let area = std::f64::consts::PI * 0.25 * spec.sample.diameter * spec.sample.diameter;
+    let speed = scale * spec.strain_rate * height;
+    if let Some(top) = sim.wall_mut(1) {
+        *top = top.with_velocity(DVec3::new(0.0, 0.0, -speed))?;
+    }
+    let bonds0 = sim.bonds().map_or(0, |b| b.len());
+    let total_steps = (spec.final_strain * height / (speed * sim.dt())).ceil() as u64;
+    let records = spec.records.max(1) as u64;
+    let per_record = (total_steps / records).max(1);
+    let d = 2.0 * spec.sample.grain_radius;
+    let sim_rate = scale * spec.strain_rate;
+    let mut out = Vec::with_capacity(records as usize);
+    let (mut peak, mut max_i, mut warnings) = (0.0f64, 0.0f64, 0usize);
+    let started = Instant::now();
+    let mut steps = 0;
+    while steps < total_steps {
+        let n = per_record.min(total_steps - steps);
+        sim.run(n)?;
+        steps += n;
+        let top = sim.wall_force(1).map_or(0.0, |f| f.z);
+        let bottom = sim.wall_force(0).map_or(0.0, |f| f.z);
+        let stress = top / area;
+        peak = peak.max(stress);
+        // the test's stress scale is its running peak (the current stress
+        // passes through zero in every stress drop)
+        let inertial = if peak > 0.0 {
+            sim_rate * d * (Material::ICE.density / peak).sqrt()
+        } else {
+            0.0
+        };
+        let e = sim.energies();
+        let record = CompressionRecord {
+            strain: speed * sim.time() / height,
+            stress_pa: stress,
+            top_force_n: top,
+            bottom_force_n: -bottom,
+            broken_bonds: sim.ruptures().len(),
+            bonds: sim.bonds().map_or(0, |b| b.len()),
+            formed_bonds: sim.bonds_formed(),
+            kinetic_j: e.kinetic + e.rotational,
+            stored_j: e.stored,
+            dissipated_j: e.dissipated,
+            inertial_number: inertial,
+            physical_time_s: sim.physical_time(),
+        };
+        max_i = max_i.max(inertial);
+        // judge inertia once the sample carries load (past the first tenth)
+        if inertial > spec.inertial_limit && record.strain > 0.1 * spec.final_strain {
+            match spec.on_inertia {
+                OnInertia::Stop => {
+                    return Err(CompressionError::Inertia {
+                        inertial,
+                        limit: spec.inertial_limit,
+                        strain: record.strain,
+                        time_scale: scale,
+                        suggested: scale * spec.inertial_limit / inertial,
+                    })
+                }
+                OnInertia::Warn => warnings += 1,
+            }
+        }
+        observe(&sim, &record).map_err(CompressionError::Observer)?;
+        out.push(record);
+    }
+    let summary = summarise(
+        &out,
+        scale,
+        max_i,
+        warnings,
+        &report,
+        bonds0,
+        steps,
+        sim.dt(),
+        started.elapsed().as_secs_f64(),
+    );
+    Ok(CompressionResult { records: out, summary })
+}
+
+#[allow(clippy::too_many_arguments)]
+fn summarise(
+    records: &[CompressionRecord],
+    scale: f64,
+    max_inertial: f64,
+    warnings: usize,
+    report: &SampleReport,
+    bonds: usize,
+    steps: u64,
+    dt: f64,
+    wall: f64,
+) -> CompressionSummary {
+    let (mut peak, mut at) = (0.0f64, 0.0);
+    for r in records {
+        if r.stress_pa > peak {
+            peak = r.stress_pa;
+            at = r.strain;
+        }
+    }
+    let last = records.last().map_or(0.0, |r| r.strain);
+    let tail: Vec<f64> = records
+        .iter()
+        .filter(|r| r.strain >= 0.75 * last)
+        .map(|r| r.stress_pa)
+        .collect();
+    let plateau = if tail.is_empty() {
+        0.0
+    } else {
+        tail.iter().sum::<f64>() / tail.len() as f64
+    };
+    let drops = records
+        .windows(2)
+        .filter(|w| w[0].stress_pa - w[1].stress_pa > 0.1 * peak)
+        .count();
+    let end = records.last().map_or(0.0, |r| r.stress_pa);
+    let regime = if drops >= 2 || end < 0.5 * peak {
+        "brittle"
+    } else {
+        "ductile"
+    };
+    CompressionSummary {
+        peak_stress_pa: peak,
+        strain_at_peak: at,
+        plateau_stress_pa: plateau,
+        stress_drops: drops,
+        regime: regime.into(),
+        time_scale: scale,
+        max_inertial_number: max_inertial,
+        inertia_warnings: warnings,
+        grains: report.grains,
+        bonds,
+        broken_bonds: records.last().map_or(0, |r| r.broken_bonds),
+        steps,
+        dt,
+        wall_time_s: wall,
+        sample: report.clone(),
+    }
+}

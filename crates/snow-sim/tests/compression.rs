@@ -1,0 +1,113 @@
+//! The unconfined compression experiment, reduced: a small sample, a short
+//! strain range.
+
+use snow_sim::compression::{run, time_scale_for, CompressionError, CompressionSpec, OnInertia, TimeScale};
+use snow_sim::sample::SampleSpec;
+
+fn small() -> CompressionSpec {
+    CompressionSpec {
+        sample: SampleSpec {
+            diameter: 7.0e-3,
+            height: 7.0e-3,
+            ..SampleSpec::default()
+        },
+        final_strain: 0.004,
+        records: 20,
+        ..CompressionSpec::default()
+    }
+}
+
+/// The series has its records with rising strain up to the final strain,
+/// the platens carry opposite forces once the sample is loaded, the summary
+/// agrees with the series, and the auto time scale keeps I below its limit.
+#[test]
+fn a_small_sample_is_compressed_and_summarised() {
+    let spec = small();
+    let mut seen = 0;
+    let result = run(&spec, &mut |_, _| {
+        seen += 1;
+        Ok(())
+    })
+    .expect("the test runs");
+    let r = &result.records;
+    assert_eq!(seen, r.len());
+    assert!(r.len() >= 20);
+    assert!(r.windows(2).all(|w| w[1].strain > w[0].strain));
+    let last = r.last().expect("records");
+    assert!(
+        (last.strain - spec.final_strain).abs() < 0.02 * spec.final_strain,
+        "{}",
+        last.strain
+    );
+    let s = &result.summary;
+    let peak = r.iter().map(|x| x.stress_pa).fold(0.0, f64::max);
+    assert_eq!(s.peak_stress_pa, peak);
+    assert!(peak > 0.0, "the sample carries load");
+    assert!(s.max_inertial_number < spec.inertial_limit);
+    assert_eq!(s.time_scale, time_scale_for(&spec));
+    assert!(s.grains > 200 && s.bonds > 0);
+    assert!((s.sample.density - 408.0).abs() < 4.08);
+    // near the peak both platens carry the load
+    let at_peak = r.iter().find(|x| x.stress_pa == peak).expect("peak record");
+    assert!(at_peak.top_force_n > 0.0 && at_peak.bottom_force_n > 0.0);
+    eprintln!(
+        "peak {:.3e} Pa at {:.4}, {} drops, {}, S = {:.3e}, I = {:.2e}, {} of {} bonds broken",
+        s.peak_stress_pa,
+        s.strain_at_peak,
+        s.stress_drops,
+        s.regime,
+        s.time_scale,
+        s.max_inertial_number,
+        s.broken_bonds,
+        s.bonds
+    );
+}
+
+/// Loading far too fast stops with a message naming the inertial number
+/// and a time scale that would do; asked to warn, the run goes on and
+/// counts the records above the limit.
+#[test]
+fn too_fast_a_test_stops_or_warns() {
+    let spec = CompressionSpec {
+        time_scale: TimeScale::Fixed(5e4),
+        final_strain: 0.004,
+        ..small()
+    };
+    match run(&spec, &mut |_, _| Ok(())) {
+        Err(CompressionError::Inertia {
+            inertial, suggested, ..
+        }) => {
+            assert!(inertial > spec.inertial_limit);
+            assert!(suggested < 5e4);
+        }
+        Err(e) => panic!("unexpected error {e}"),
+        Ok(_) => panic!("the inertia guard did not trip"),
+    }
+    let warn = CompressionSpec {
+        on_inertia: OnInertia::Warn,
+        ..spec
+    };
+    let r = run(&warn, &mut |_, _| Ok(())).expect("warned, not stopped");
+    assert!(r.summary.inertia_warnings > 0);
+}
+
+#[test]
+fn bad_settings_are_refused() {
+    let e = run(
+        &CompressionSpec {
+            strain_rate: -1.0,
+            ..small()
+        },
+        &mut |_, _| Ok(()),
+    )
+    .expect_err("negative rate");
+    assert!(e.to_string().contains("strain rate"), "{e}");
+    assert!(run(
+        &CompressionSpec {
+            temperature_celsius: 5.0,
+            ..small()
+        },
+        &mut |_, _| Ok(())
+    )
+    .is_err());
+}

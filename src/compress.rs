@@ -1,0 +1,273 @@
+//! `snow-dem compress` and `snow-dem sweep`: the unconfined compression
+//! experiment from the command line.
+
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::Deserialize;
+use snow_dem::sim::compression::{
+    run, time_scale_for, CompressionRecord, CompressionResult, CompressionSpec, OnInertia, TimeScale, RECORD_COLUMNS,
+};
+use snow_dem::sim::output::{write_bonds_vtk, write_stress_strain_png, write_stress_strain_svg, write_vtk, CsvSeries};
+use snow_dem::sim::sample::SampleSpec;
+
+type Error = Box<dyn std::error::Error>;
+
+/// Settings of a compression test (flags, or keys of a `--scene` TOML file).
+#[derive(Args, Debug, Clone, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Settings {
+    /// Physical axial strain rate, 1/s.
+    #[arg(long, default_value_t = 4e-2)]
+    pub strain_rate: f64,
+    /// Temperature, °C.
+    #[arg(long, default_value_t = -2.0, allow_hyphen_values = true)]
+    pub temperature: f64,
+    /// Bulk density of the snow, kg/m³.
+    #[arg(long, default_value_t = 408.0)]
+    pub density: f64,
+    /// Mean bonds per grain N_b.
+    #[arg(long, default_value_t = 4.0)]
+    pub bonds_per_grain: f64,
+    /// Bond-to-grain radius ratio r_b/r_g.
+    #[arg(long, default_value_t = 0.3)]
+    pub bond_ratio: f64,
+    /// Number of grains (sets the size of a cylinder with D = H).
+    #[arg(long, default_value_t = 2000)]
+    pub grains: usize,
+    /// Grain radius, m.
+    #[arg(long, default_value_t = 0.5e-3)]
+    pub grain_radius: f64,
+    /// Axial strain at which the test ends.
+    #[arg(long, default_value_t = 0.05)]
+    pub final_strain: f64,
+    /// Time-scaling factor S, or `auto` (the largest S keeping the inertial number below its limit).
+    #[arg(long, default_value = "auto")]
+    pub time_scale: String,
+    /// Largest inertial number allowed.
+    #[arg(long, default_value_t = 1e-3)]
+    pub inertial_limit: f64,
+    /// What to do above the inertial limit: `stop` or `warn`.
+    #[arg(long, default_value = "stop")]
+    pub on_inertia: String,
+    /// Sintering age of the sample at rest before the test, s.
+    #[arg(long, default_value_t = 0.0)]
+    pub age: f64,
+    /// Bond tensile and shear strength, Pa.
+    #[arg(long, default_value_t = 1.1e6)]
+    pub bond_strength: f64,
+    /// Seed of the sample.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Strains at which VTK snapshots are written (comma separated; default: 5 evenly spaced).
+    #[arg(long, value_delimiter = ',')]
+    pub vtk_strains: Vec<f64>,
+    /// Rows of the stress–strain series.
+    #[arg(long, default_value_t = 200)]
+    pub records: usize,
+    /// Worker threads (0: all cores).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        use clap::Parser;
+        #[derive(Parser)]
+        struct Defaults {
+            #[command(flatten)]
+            s: Settings,
+        }
+        match Defaults::try_parse_from(["defaults"]) {
+            Ok(d) => d.s,
+            // every flag has a default
+            Err(e) => unreachable!("settings without defaults: {e}"),
+        }
+    }
+}
+
+impl Settings {
+    /// Reads settings from a TOML file (missing keys keep their defaults).
+    pub fn from_file(path: &Path) -> Result<Self, Error> {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()).into())
+    }
+
+    /// The experiment these settings describe.
+    pub fn spec(&self) -> Result<CompressionSpec, Error> {
+        if self.grains < 10 {
+            return Err(format!("--grains = {} must be at least 10", self.grains).into());
+        }
+        let time_scale = match self.time_scale.trim() {
+            "auto" => TimeScale::Auto,
+            s => {
+                let v: f64 = s
+                    .parse()
+                    .map_err(|_| format!("--time-scale = {s:?}: expected `auto` or a number >= 1"))?;
+                if !(v.is_finite() && v >= 1.0) {
+                    return Err(format!("--time-scale = {v}: valid range [1, inf) or `auto`").into());
+                }
+                TimeScale::Fixed(v)
+            }
+        };
+        let on_inertia = match self.on_inertia.trim() {
+            "stop" => OnInertia::Stop,
+            "warn" => OnInertia::Warn,
+            s => return Err(format!("--on-inertia = {s:?}: expected `stop` or `warn`").into()),
+        };
+        // a cylinder with D = H holding the grains at the density
+        let solid = self.density / snow_dem::core::Material::ICE.density;
+        let grain_volume = 4.0 / 3.0 * std::f64::consts::PI * self.grain_radius.powi(3);
+        let volume = self.grains as f64 * grain_volume / solid;
+        let size = (4.0 * volume / std::f64::consts::PI).cbrt();
+        Ok(CompressionSpec {
+            sample: SampleSpec {
+                diameter: size,
+                height: size,
+                density: self.density,
+                grain_radius: self.grain_radius,
+                bonds_per_grain: self.bonds_per_grain,
+                bond_ratio: self.bond_ratio,
+                seed: self.seed,
+            },
+            strain_rate: self.strain_rate,
+            temperature_celsius: self.temperature,
+            final_strain: self.final_strain,
+            time_scale,
+            inertial_limit: self.inertial_limit,
+            on_inertia,
+            age: self.age,
+            bond_strength: self.bond_strength,
+            threads: self.threads,
+            records: self.records,
+            ..CompressionSpec::default()
+        })
+    }
+}
+
+/// Arguments of `snow-dem compress`.
+#[derive(Args, Debug)]
+pub struct CompressArgs {
+    #[command(flatten)]
+    settings: Settings,
+    /// Take the settings from this TOML file instead (keys as the flags, with underscores).
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    /// Output folder.
+    #[arg(long, default_value = "results/compress")]
+    out: PathBuf,
+}
+
+/// Arguments of `snow-dem sweep`.
+#[derive(Args, Debug)]
+pub struct SweepArgs {
+    #[command(flatten)]
+    settings: Settings,
+    /// Strain rates, 1/s (comma separated).
+    #[arg(long, value_delimiter = ',', default_values_t = vec![4e-2, 4e-3, 4e-6])]
+    rates: Vec<f64>,
+    /// Output folder (one subfolder per rate and the comparison plot).
+    #[arg(long, default_value = "results/sweep")]
+    out: PathBuf,
+}
+
+fn points(records: &[CompressionRecord]) -> Vec<(f64, f64)> {
+    std::iter::once((0.0, 0.0))
+        .chain(records.iter().map(|r| (r.strain, r.stress_pa)))
+        .collect()
+}
+
+/// Runs one test into `out`.
+fn compress_into(settings: &Settings, out: &Path, label: &str) -> Result<CompressionResult, Error> {
+    let spec = settings.spec()?;
+    std::fs::create_dir_all(out.join("vtk"))?;
+    let scale = time_scale_for(&spec);
+    println!(
+        "{label}: strain rate {:e} 1/s at {} °C to strain {}, time scale S = {scale:.4e}",
+        spec.strain_rate, spec.temperature_celsius, spec.final_strain
+    );
+    let mut csv = CsvSeries::create(&out.join("stress_strain.csv"), &RECORD_COLUMNS)?;
+    let snapshots: Vec<f64> = if settings.vtk_strains.is_empty() {
+        (0..=4).map(|k| k as f64 / 4.0 * spec.final_strain).collect()
+    } else {
+        settings.vtk_strains.clone()
+    };
+    let bar = ProgressBar::new(spec.records as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} records, {elapsed} elapsed, ETA {eta} {msg}")
+            .map_err(|e| e.to_string())?,
+    );
+    let mut next = 0;
+    let mut write = |sim: &snow_dem::sim::Simulation, r: &CompressionRecord| -> Result<(), String> {
+        csv.row(&r.values()).map_err(|e| format!("stress_strain.csv: {e}"))?;
+        while next < snapshots.len() && r.strain >= snapshots[next] - 1e-12 {
+            let grains = out.join(format!("vtk/grains_{next:03}.vtk"));
+            write_vtk(sim, &grains).map_err(|e| format!("{}: {e}", grains.display()))?;
+            let bonds = out.join(format!("vtk/bonds_{next:03}.vtk"));
+            write_bonds_vtk(sim, &bonds).map_err(|e| format!("{}: {e}", bonds.display()))?;
+            next += 1;
+        }
+        bar.set_message(format!(
+            "strain {:.4}, stress {:.3e} Pa, I {:.1e}",
+            r.strain, r.stress_pa, r.inertial_number
+        ));
+        bar.inc(1);
+        Ok(())
+    };
+    let result = run(&spec, &mut write)?;
+    bar.finish();
+    csv.flush()?;
+    let curve = [(label, points(&result.records))];
+    write_stress_strain_svg(&out.join("stress_strain.svg"), &curve)?;
+    write_stress_strain_png(&out.join("stress_strain.png"), &curve)?;
+    std::fs::write(out.join("summary.json"), serde_json::to_string_pretty(&result.summary)?)?;
+    let s = &result.summary;
+    println!(
+        "{label}: peak {:.4e} Pa at strain {:.4}, plateau {:.4e} Pa, {} drops ({}), {} of {} bonds broken, S = {:.3e}, \
+         max I = {:.2e}, {:.0} s; wrote {}",
+        s.peak_stress_pa,
+        s.strain_at_peak,
+        s.plateau_stress_pa,
+        s.stress_drops,
+        s.regime,
+        s.broken_bonds,
+        s.bonds,
+        s.time_scale,
+        s.max_inertial_number,
+        s.wall_time_s,
+        out.display()
+    );
+    Ok(result)
+}
+
+/// `snow-dem compress`.
+pub fn compress(args: CompressArgs) -> Result<(), Error> {
+    let settings = match &args.scene {
+        Some(path) => Settings::from_file(path)?,
+        None => args.settings,
+    };
+    compress_into(&settings, &args.out, "compress").map(|_| ())
+}
+
+/// `snow-dem sweep`.
+pub fn sweep(args: SweepArgs) -> Result<(), Error> {
+    let mut curves = Vec::new();
+    for &rate in &args.rates {
+        let settings = Settings {
+            strain_rate: rate,
+            ..args.settings.clone()
+        };
+        let label = format!("{rate:e} 1/s");
+        let result = compress_into(&settings, &args.out.join(format!("rate_{rate:e}")), &label)?;
+        curves.push((label, points(&result.records)));
+    }
+    let labelled: Vec<(&str, Vec<(f64, f64)>)> = curves.iter().map(|(l, p)| (l.as_str(), p.clone())).collect();
+    write_stress_strain_svg(&args.out.join("stress_strain.svg"), &labelled)?;
+    write_stress_strain_png(&args.out.join("stress_strain.png"), &labelled)?;
+    println!(
+        "wrote the comparison plot {}",
+        args.out.join("stress_strain.svg").display()
+    );
+    Ok(())
+}
