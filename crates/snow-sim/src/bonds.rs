@@ -272,6 +272,7 @@ impl BondEngine {
             slow.thinnest = None;
         }
         let mut max_equivalent: f64 = 0.0;
+        let creeps = self.model.creep().is_some();
         let velocities = law.uses_velocities();
         let mut history_rest: &mut [f64] = columns.history;
         for (c, (bonds, ends)) in columns.bonds.chunks(BATCH).zip(columns.ends.chunks(BATCH)).enumerate() {
@@ -319,10 +320,14 @@ impl BondEngine {
             let stress = &mut columns.stress[base..base + n];
             for (b, (s, bond)) in stress.iter_mut().zip(bonds).enumerate() {
                 *s = bond.stress(&out.load(b));
+            }
+            if creeps {
                 // equivalent rim stress √(σ_N² + 3τ²), with σ_N from |F_n|
-                let bending = s.tensile - out.axial[b] / bond.area();
-                let normal = out.axial[b].abs() / bond.area() + bending;
-                max_equivalent = max_equivalent.max(normal * normal + 3.0 * s.shear * s.shear);
+                for (b, (s, bond)) in stress.iter().zip(bonds).enumerate() {
+                    let axial = out.axial[b] / bond.area();
+                    let normal = s.tensile - axial + axial.abs();
+                    max_equivalent = max_equivalent.max(normal * normal + 3.0 * s.shear * s.shear);
+                }
             }
             broken.clear();
             rupture.check_batch(bonds, out, stress, broken);
