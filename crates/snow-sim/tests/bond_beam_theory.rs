@@ -8,22 +8,12 @@ use std::f64::consts::PI;
 
 use glam::DQuat;
 use snow_bond::{BeamBond, BondLaw, BondModel};
-use snow_contact::normal::WaltonBraun;
-use snow_contact::tangential::CoulombSpring;
-use snow_contact::ContactModel;
 use snow_core::{Material, MaterialTable, MotionKind, ParticleSpec, ParticleTag, Particles};
 use snow_integrate::LocalDamping;
 use snow_sim::{Simulation, SimulationBuilder, TimeStep};
 
 const R: f64 = 0.5e-3;
 const RB: f64 = 0.3 * R;
-
-fn contact() -> ContactModel {
-    ContactModel::new(
-        Box::new(WaltonBraun::from_restitution(1.0e5, 0.5).expect("valid")),
-        Box::new(CoulombSpring::new(2.0e4).expect("valid")),
-    )
-}
 
 /// Grains along x at spacing 2R; `clamped` grain 0 fixed; every neighbour
 /// pair bonded with neck radius `rb`.
@@ -42,7 +32,7 @@ fn chain(n: usize, clamped: bool, rb: f64, dt_fraction: f64, damping: Option<f64
     let pairs: Vec<_> = (0..n as u32 - 1)
         .map(|k| (ParticleTag(k), ParticleTag(k + 1), rb))
         .collect();
-    let mut b = SimulationBuilder::new(p, materials, contact())
+    let mut b = SimulationBuilder::new(p, materials, bonded_contact())
         .bonds(BondModel::new(Box::new(BeamBond::ice())))
         .bond_pairs(pairs)
         .time_step(TimeStep::Auto { safety: dt_fraction });
@@ -217,7 +207,7 @@ fn bonds_need_a_bond_model() {
         )
         .expect("valid");
     }
-    let err = SimulationBuilder::new(p, materials, contact())
+    let err = SimulationBuilder::new(p, materials, bonded_contact())
         .bond_touching(1.05, 0.3)
         .build()
         .expect_err("no bond model");
@@ -247,7 +237,7 @@ fn bonds_survive_spatial_reordering() {
         let pairs: Vec<_> = (0..n as u32 - 1)
             .map(|k| (ParticleTag(k), ParticleTag(k + 1), RB))
             .collect();
-        let mut sim = SimulationBuilder::new(p, materials, contact())
+        let mut sim = SimulationBuilder::new(p, materials, bonded_contact())
             .bonds(BondModel::new(Box::new(BeamBond::ice())))
             .bond_pairs(pairs)
             .reorder(reorder)

@@ -8,9 +8,6 @@ use common::*;
 
 use snow_bond::creep::{relaxation_time, relaxed_stress, CreepLaw, CreepScheme, GlenCreep, ZERO_CELSIUS};
 use snow_bond::{BeamBond, BondModel};
-use snow_contact::normal::WaltonBraun;
-use snow_contact::tangential::CoulombSpring;
-use snow_contact::ContactModel;
 use snow_core::{Environment, Material, MaterialTable, MotionKind, ParticleSpec, ParticleTag, Particles};
 use snow_integrate::LocalDamping;
 use snow_sim::{RunError, Simulation, SimulationBuilder, TimeStep};
@@ -19,13 +16,6 @@ const R: f64 = 0.5e-3;
 const RB: f64 = 0.3 * R;
 const L: f64 = 2.0 * R;
 const E: f64 = 9.0e9;
-
-fn contact() -> ContactModel {
-    ContactModel::new(
-        Box::new(WaltonBraun::from_restitution(1.0e5, 0.5).expect("valid")),
-        Box::new(CoulombSpring::new(2.0e4).expect("valid")),
-    )
-}
 
 /// Two bonded grains driven kinematically (both prescribed): grain 1 moves
 /// at `v` and the two spin at ∓`w`, at `celsius` with time scale `scale`.
@@ -41,7 +31,7 @@ fn driven(v: DVec3, w: DVec3, celsius: f64, scale: f64, scheme: CreepScheme, dt:
     for s in specs {
         p.add(s.with_motion(MotionKind::Prescribed), &materials).expect("valid");
     }
-    SimulationBuilder::new(p, materials, contact())
+    SimulationBuilder::new(p, materials, bonded_contact())
         .bonds(BondModel::new(Box::new(BeamBond::ice())).with_creep(Box::new(GlenCreep::cuffey_paterson()), scheme))
         .bond_touching(1.01, RB / R)
         .environment(Environment::celsius(celsius, scale).expect("valid"))
@@ -173,16 +163,8 @@ fn explicit_creep_beyond_its_limit_is_stopped_by_the_monitor() {
     let force = sigma * std::f64::consts::PI * RB * RB;
     let tau = relaxation_time(E, b, 3.0, sigma);
     let run = |scheme: CreepScheme| -> Result<Simulation, RunError> {
-        let materials = MaterialTable::single(Material::ICE).expect("valid");
-        let mut p = Particles::new();
-        p.add(
-            ParticleSpec::new(DVec3::ZERO, R).with_motion(MotionKind::Fixed),
-            &materials,
-        )
-        .expect("valid");
-        p.add(ParticleSpec::new(DVec3::new(L, 0.0, 0.0), R), &materials)
-            .expect("valid");
-        let mut sim = SimulationBuilder::new(p, materials, contact())
+        let (p, materials, _) = fixed_and(ParticleSpec::new(DVec3::new(L, 0.0, 0.0), R));
+        let mut sim = SimulationBuilder::new(p, materials, bonded_contact())
             .bonds(BondModel::new(Box::new(BeamBond::ice())).with_creep(Box::new(ice.clone()), scheme))
             .bond_touching(1.01, RB / R)
             .local_damping(LocalDamping::new(0.7).expect("valid"))
@@ -222,33 +204,16 @@ fn explicit_creep_beyond_its_limit_is_stopped_by_the_monitor() {
 /// range) while the inertial number of the faster run stays below 1e-3.
 #[test]
 fn time_scaling_gives_the_same_stress_strain_curve() {
-    use snow_sim::scene::jittered_lattice;
     let soft_ice = GlenCreep::arrhenius(3.0, 3.5e-21, ZERO_CELSIUS - 10.0, 60e3, 115e3).expect("valid");
     let curve = |scale: f64, steps: u64| -> (Vec<(f64, f64)>, f64) {
         let s = 2.0 * R;
         let n = [3usize, 3, 6];
-        let max = DVec3::new(n[0] as f64, n[1] as f64, n[2] as f64) * s;
-        let x = jittered_lattice(DVec3::ZERO, max + 0.5 * s, R, s, 0.05 * R, n[0] * n[1] * n[2], 3);
-        let materials = MaterialTable::single(Material::ICE).expect("valid");
-        let mut p = Particles::new();
-        let mut top = Vec::new();
-        for xi in x {
-            let layer = ((xi.z - R) / s).round() as usize;
-            let motion = match layer {
-                0 => MotionKind::Fixed,
-                l if l == n[2] - 1 => MotionKind::Prescribed,
-                _ => MotionKind::Free,
-            };
-            let tag = p
-                .add(ParticleSpec::new(xi, R).with_motion(motion), &materials)
-                .expect("valid");
-            if layer == n[2] - 1 {
-                top.push(tag);
-            }
-        }
+        let block = LayeredBlock::new(n, R, 0.05 * R, 3);
+        let top = block.layers[n[2] - 1].clone();
+        let (p, materials, max) = (block.particles, block.materials, block.size);
         let height = (n[2] - 1) as f64 * s;
         let area = max.x * max.y;
-        let mut sim = SimulationBuilder::new(p, materials, contact())
+        let mut sim = SimulationBuilder::new(p, materials, bonded_contact())
             .bonds(
                 BondModel::new(Box::new(BeamBond::ice()))
                     .with_creep(Box::new(soft_ice.clone()), CreepScheme::BackwardEuler),

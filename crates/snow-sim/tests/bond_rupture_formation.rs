@@ -6,9 +6,6 @@ use common::*;
 use std::f64::consts::PI;
 
 use snow_bond::{BeamBond, BondModel, MaxStress, RuptureMode, SustainedContact};
-use snow_contact::normal::WaltonBraun;
-use snow_contact::tangential::CoulombSpring;
-use snow_contact::ContactModel;
 use snow_core::{Material, MaterialTable, MotionKind, ParticleSpec, ParticleTag, Particles};
 use snow_integrate::LocalDamping;
 use snow_sim::{Simulation, SimulationBuilder};
@@ -17,13 +14,6 @@ const R: f64 = 0.5e-3;
 const RB: f64 = 0.3 * R;
 const SIGMA_T: f64 = 1.1e6;
 const TAU_C: f64 = 0.9e6;
-
-fn contact() -> ContactModel {
-    ContactModel::new(
-        Box::new(WaltonBraun::from_restitution(1.0e5, 0.5).expect("valid")),
-        Box::new(CoulombSpring::new(2.0e4).expect("valid")),
-    )
-}
 
 /// Two touching grains, both moving only as prescribed, bonded with
 /// strengths σ_t and τ_c; grain i gets velocity/spin `vi`/`wi`, j `vj`/`wj`.
@@ -40,27 +30,11 @@ fn driven_pair(vj: DVec3, wi: DVec3, wj: DVec3) -> Simulation {
         p.add(s.with_motion(MotionKind::Prescribed), &materials).expect("valid");
     }
     let rupture = MaxStress::new(SIGMA_T, TAU_C).expect("valid");
-    SimulationBuilder::new(p, materials, contact())
+    SimulationBuilder::new(p, materials, bonded_contact())
         .bonds(BondModel::new(Box::new(BeamBond::ice())).with_rupture(Box::new(rupture)))
         .bond_touching(1.01, RB / R)
         .build()
         .expect("valid scene")
-}
-
-/// A fixed grain at the origin and a free one at x = `x` (m) on the x axis;
-/// returns the grains, their materials and the free grain's tag.
-fn fixed_and_free(x: f64) -> (Particles, MaterialTable, ParticleTag) {
-    let materials = MaterialTable::single(Material::ICE).expect("valid");
-    let mut p = Particles::new();
-    p.add(
-        ParticleSpec::new(DVec3::ZERO, R).with_motion(MotionKind::Fixed),
-        &materials,
-    )
-    .expect("valid");
-    let tag = p
-        .add(ParticleSpec::new(DVec3::new(x, 0.0, 0.0), R), &materials)
-        .expect("valid");
-    (p, materials, tag)
 }
 
 /// Runs until the bond breaks; returns the rupture event and the number of
@@ -131,10 +105,10 @@ fn bonds_break_at_their_strength_in_each_mode() {
 /// reversed: tension F at a centre distance above 2R.
 #[test]
 fn pressed_grains_bond_after_the_formation_time_and_carry_tension() {
-    let (p, materials, _) = fixed_and_free(2.0 * R + 1e-7);
+    let (p, materials, _) = fixed_and(ParticleSpec::new(DVec3::new(2.0 * R + 1e-7, 0.0, 0.0), R));
     let formation_time = 2e-4;
     let rule = SustainedContact::new(formation_time, 1e-6, 1.0).expect("valid");
-    let mut sim = SimulationBuilder::new(p, materials, contact())
+    let mut sim = SimulationBuilder::new(p, materials, bonded_contact())
         .bonds(BondModel::new(Box::new(BeamBond::ice())).with_formation(Box::new(rule)))
         .local_damping(LocalDamping::new(0.7).expect("valid"))
         .build()
@@ -188,10 +162,10 @@ fn pressed_grains_bond_after_the_formation_time_and_carry_tension() {
 #[test]
 fn a_broken_bond_hands_its_pair_back_to_the_contact_law() {
     let overlap = 2e-6;
-    let (p, materials, tag) = fixed_and_free(2.0 * R - overlap);
+    let (p, materials, tag) = fixed_and(ParticleSpec::new(DVec3::new(2.0 * R - overlap, 0.0, 0.0), R));
     let k1 = 1.0e5;
     let rupture = MaxStress::new(SIGMA_T, TAU_C).expect("valid");
-    let mut sim = SimulationBuilder::new(p, materials, contact())
+    let mut sim = SimulationBuilder::new(p, materials, bonded_contact())
         .bonds(BondModel::new(Box::new(BeamBond::ice())).with_rupture(Box::new(rupture)))
         .bond_touching(1.0, RB / R)
         .build()
@@ -227,8 +201,8 @@ fn a_broken_bond_hands_its_pair_back_to_the_contact_law() {
 /// state diverges.
 #[test]
 fn a_bond_too_stiff_for_the_step_stops_the_run() {
-    let (p, materials, tag) = fixed_and_free(2.0 * R);
-    let mut sim = SimulationBuilder::new(p, materials, contact())
+    let (p, materials, tag) = fixed_and(ParticleSpec::new(DVec3::new(2.0 * R, 0.0, 0.0), R));
+    let mut sim = SimulationBuilder::new(p, materials, bonded_contact())
         .bonds(BondModel::new(Box::new(BeamBond::ice())))
         .time_step(snow_sim::TimeStep::Fixed(1e-6))
         .build()
@@ -252,9 +226,9 @@ fn a_bond_too_stiff_for_the_step_stops_the_run() {
 fn formation_waits_one_s_th_of_the_time_under_time_scaling() {
     let formation_time = 2e-4;
     let contact_time = |scale: f64| {
-        let (p, materials, tag) = fixed_and_free(2.0 * R + 1e-7);
+        let (p, materials, tag) = fixed_and(ParticleSpec::new(DVec3::new(2.0 * R + 1e-7, 0.0, 0.0), R));
         let rule = SustainedContact::new(formation_time, 1e-6, 1.0).expect("valid");
-        let mut sim = SimulationBuilder::new(p, materials, contact())
+        let mut sim = SimulationBuilder::new(p, materials, bonded_contact())
             .bonds(BondModel::new(Box::new(BeamBond::ice())).with_formation(Box::new(rule)))
             .local_damping(LocalDamping::new(0.7).expect("valid"))
             .environment(snow_core::Environment::celsius(-10.0, scale).expect("valid"))

@@ -6,9 +6,6 @@ use common::*;
 
 use snow_bond::creep::ZERO_CELSIUS;
 use snow_bond::{BeamBond, BondModel, HobbsMason, MaxStress, Neck, RuptureMode, SinteringLaw};
-use snow_contact::normal::WaltonBraun;
-use snow_contact::tangential::CoulombSpring;
-use snow_contact::ContactModel;
 use snow_core::{Environment, Material, MaterialTable, MotionKind, ParticleSpec, ParticleTag, Particles};
 use snow_sim::SimulationBuilder;
 
@@ -21,28 +18,14 @@ const R: f64 = 0.5e-3;
 /// pulled apart it breaks at σ_t π r_b² of its grown radius (1 %).
 #[test]
 fn a_sintering_neck_grows_stiffens_and_strengthens() {
-    let materials = MaterialTable::single(Material::ICE).expect("valid");
-    let mut p = Particles::new();
-    p.add(
-        ParticleSpec::new(DVec3::ZERO, R).with_motion(MotionKind::Fixed),
-        &materials,
-    )
-    .expect("valid");
-    let tag = p
-        .add(
-            ParticleSpec::new(DVec3::new(2.0 * R, 0.0, 0.0), R).with_motion(MotionKind::Prescribed),
-            &materials,
-        )
-        .expect("valid");
+    let (p, materials, tag) =
+        fixed_and(ParticleSpec::new(DVec3::new(2.0 * R, 0.0, 0.0), R).with_motion(MotionKind::Prescribed));
     let law = HobbsMason::default();
     let sigma_t = 1.1e6;
     let model = BondModel::new(Box::new(BeamBond::ice()))
         .with_rupture(Box::new(MaxStress::new(sigma_t, sigma_t).expect("valid")))
         .with_sintering(Box::new(law.clone()));
-    let contact = ContactModel::new(
-        Box::new(WaltonBraun::from_restitution(1.0e5, 0.5).expect("valid")),
-        Box::new(CoulombSpring::new(2.0e4).expect("valid")),
-    );
+    let contact = bonded_contact();
     let scale = 1e6;
     let env = Environment::celsius(-5.0, scale).expect("valid");
     let mut sim = SimulationBuilder::new(p, materials, contact)
@@ -107,12 +90,7 @@ fn ageing_grows_every_neck_by_the_law() {
         )
         .expect("valid");
     }
-    let contact = || {
-        ContactModel::new(
-            Box::new(WaltonBraun::from_restitution(1.0e5, 0.5).expect("valid")),
-            Box::new(CoulombSpring::new(2.0e4).expect("valid")),
-        )
-    };
+    let contact = bonded_contact;
     let law = HobbsMason::default();
     let mut sim = SimulationBuilder::new(p.clone(), materials.clone(), contact())
         .bonds(BondModel::new(Box::new(BeamBond::ice())).with_sintering(Box::new(law.clone())))
@@ -150,11 +128,7 @@ fn physical_time_counts_each_step_s_times() {
     let materials = MaterialTable::single(Material::ICE).expect("valid");
     let mut p = Particles::new();
     p.add(ParticleSpec::new(DVec3::ZERO, R), &materials).expect("valid");
-    let contact = ContactModel::new(
-        Box::new(WaltonBraun::from_restitution(1.0e5, 0.5).expect("valid")),
-        Box::new(CoulombSpring::new(2.0e4).expect("valid")),
-    );
-    let mut sim = SimulationBuilder::new(p, materials, contact)
+    let mut sim = SimulationBuilder::new(p, materials, bonded_contact())
         .environment(Environment::celsius(-2.0, 50.0).expect("valid"))
         .time_step(snow_sim::TimeStep::Fixed(1e-6))
         .build()

@@ -6,12 +6,8 @@ mod common;
 use common::*;
 
 use snow_bond::{BeamBond, BondModel};
-use snow_contact::normal::WaltonBraun;
-use snow_contact::tangential::CoulombSpring;
-use snow_contact::ContactModel;
-use snow_core::{Material, MaterialTable, MotionKind, ParticleSpec, ParticleTag, Particles};
+use snow_core::ParticleTag;
 use snow_integrate::LocalDamping;
-use snow_sim::scene::jittered_lattice;
 use snow_sim::{Simulation, SimulationBuilder};
 
 const R: f64 = 0.5e-3;
@@ -92,52 +88,19 @@ struct Block {
 }
 
 fn block(n: [usize; 3]) -> Block {
-    let s = 2.0 * R;
-    let max = DVec3::new(n[0] as f64 * s, n[1] as f64 * s, n[2] as f64 * s);
-    // half a spacing of room so that rounding never drops a row
-    let x = jittered_lattice(DVec3::ZERO, max + 0.5 * s, R, s, 0.12 * R, n[0] * n[1] * n[2], 7);
-    assert_eq!(x.len(), n[0] * n[1] * n[2]);
-    let layer = |z: f64| ((z - R) / s).round() as usize;
-    let materials = MaterialTable::single(Material::ICE).expect("valid");
-    let mut p = Particles::new();
-    let (mut top, mut lower, mut upper) = (Vec::new(), Vec::new(), Vec::new());
-    for &xi in &x {
-        let l = layer(xi.z);
-        let motion = match l {
-            0 => MotionKind::Fixed,
-            l if l == n[2] - 1 => MotionKind::Prescribed,
-            _ => MotionKind::Free,
-        };
-        let tag = p
-            .add(ParticleSpec::new(xi, R).with_motion(motion), &materials)
-            .expect("valid");
-        if l == n[2] - 1 {
-            top.push(tag);
-        }
-        if l == 2 {
-            lower.push(tag);
-        }
-        if l == n[2] - 3 {
-            upper.push(tag);
-        }
-    }
-    let contact = ContactModel::new(
-        Box::new(WaltonBraun::from_restitution(1.0e5, 0.5).expect("valid")),
-        Box::new(CoulombSpring::new(2.0e4).expect("valid")),
-    );
-    let sim = SimulationBuilder::new(p, materials, contact)
+    let b = LayeredBlock::new(n, R, 0.12 * R, 7);
+    let sim = SimulationBuilder::new(b.particles, b.materials, bonded_contact())
         .bonds(BondModel::new(Box::new(BeamBond::ice())))
         .bond_touching(GAP, RB / R)
         .local_damping(LocalDamping::new(0.6).expect("valid"))
         .build()
         .expect("valid scene");
-    assert!(!top.is_empty() && !lower.is_empty() && !upper.is_empty());
     Block {
         sim,
-        top,
-        lower,
-        upper,
-        area: max.x * max.y,
+        top: b.layers[n[2] - 1].clone(),
+        lower: b.layers[2].clone(),
+        upper: b.layers[n[2] - 3].clone(),
+        area: b.size.x * b.size.y,
     }
 }
 
