@@ -33,7 +33,7 @@ pub struct Settings {
     /// Bond-to-grain radius ratio r_b/r_g.
     #[arg(long, default_value_t = 0.3)]
     pub bond_ratio: f64,
-    /// Number of grains (sets the size of a cylinder with D = H).
+    /// Number of grains (sets the size of a cylinder with H = 2 D).
     #[arg(long, default_value_t = 2000)]
     pub grains: usize,
     /// Grain radius, m.
@@ -116,15 +116,16 @@ impl Settings {
             "warn" => OnInertia::Warn,
             s => return Err(format!("--on-inertia = {s:?}: expected `stop` or `warn`").into()),
         };
-        // a cylinder with D = H holding the grains at the density
+        // a cylinder with H = 2 D (aspect ratio of the laboratory rigs)
+        // holding the grains at the density
         let solid = self.density / snow_dem::core::Material::ICE.density;
         let grain_volume = 4.0 / 3.0 * std::f64::consts::PI * self.grain_radius.powi(3);
         let volume = self.grains as f64 * grain_volume / solid;
-        let size = (4.0 * volume / std::f64::consts::PI).cbrt();
+        let diameter = (2.0 * volume / std::f64::consts::PI).cbrt();
         Ok(CompressionSpec {
             sample: SampleSpec {
-                diameter: size,
-                height: size,
+                diameter,
+                height: 2.0 * diameter,
                 density: self.density,
                 grain_radius: self.grain_radius,
                 bonds_per_grain: self.bonds_per_grain,

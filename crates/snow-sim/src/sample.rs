@@ -49,12 +49,13 @@ pub struct SampleSpec {
 }
 
 impl Default for SampleSpec {
-    /// A 408 kg/m³ cylinder of 2,000 grains of 0.5 mm (D = H = 14.4 mm),
-    /// four bonds per grain, r_b/r_g = 0.3.
+    /// A 408 kg/m³ cylinder of 2,000 grains of 0.5 mm with height twice
+    /// the diameter (D = 11.43 mm, H = 22.86 mm), four bonds per grain,
+    /// r_b/r_g = 0.3.
     fn default() -> Self {
         Self {
-            diameter: 14.4e-3,
-            height: 14.4e-3,
+            diameter: 11.43e-3,
+            height: 22.86e-3,
             density: 408.0,
             grain_radius: 0.5e-3,
             bonds_per_grain: 4.0,

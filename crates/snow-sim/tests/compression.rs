@@ -7,8 +7,8 @@ use snow_sim::sample::SampleSpec;
 fn small() -> CompressionSpec {
     CompressionSpec {
         sample: SampleSpec {
-            diameter: 7.0e-3,
-            height: 7.0e-3,
+            diameter: 5.6e-3,
+            height: 11.2e-3,
             ..SampleSpec::default()
         },
         final_strain: 0.004,
