@@ -212,14 +212,22 @@ where
             .draw()
             .map_err(|e| e.to_string())?;
     } else {
-        chart
-            .configure_mesh()
-            .disable_x_mesh()
-            .disable_y_mesh()
-            .x_labels(0)
-            .y_labels(0)
-            .draw()
-            .map_err(|e| e.to_string())?;
+        // axes and a grid of tenths, without text
+        let grid = BLACK.mix(0.15);
+        for k in 0..=10 {
+            let (x, y) = (x_max * k as f64 / 10.0, y_max * k as f64 / 10.0);
+            let style = if k == 0 {
+                BLACK.stroke_width(2)
+            } else {
+                grid.stroke_width(1)
+            };
+            chart
+                .draw_series(std::iter::once(PathElement::new(vec![(x, 0.0), (x, y_max)], style)))
+                .map_err(|e| e.to_string())?;
+            chart
+                .draw_series(std::iter::once(PathElement::new(vec![(0.0, y), (x_max, y)], style)))
+                .map_err(|e| e.to_string())?;
+        }
     }
     for (k, (label, points)) in curves.iter().enumerate() {
         let colour = colours[k % colours.len()];
@@ -254,9 +262,9 @@ pub fn write_stress_strain_svg(path: &Path, curves: &[Curve<'_>]) -> Result<(), 
     plot(root, curves, true)
 }
 
-/// Writes stress–strain curves as a PNG plot (the curves over a frame; the
-/// labelled version is the SVG, as the bitmap backend is built without
-/// fonts).
+/// Writes stress–strain curves as a PNG plot: the curves over axes and a
+/// grid of tenths of the ranges (the labelled version is the SVG, as the
+/// bitmap backend is built without fonts).
 pub fn write_stress_strain_png(path: &Path, curves: &[Curve<'_>]) -> Result<(), String> {
     use plotters::prelude::*;
     let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
