@@ -57,6 +57,9 @@ pub struct Settings {
     /// Bond tensile and shear strength, Pa.
     #[arg(long, default_value_t = 1.1e6)]
     pub bond_strength: f64,
+    /// Neck length over bond radius (a neck between rigid arms); 0: the neck spans the centre distance.
+    #[arg(long, default_value_t = 0.0)]
+    pub neck_length: f64,
     /// Seed of the sample.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -140,6 +143,7 @@ impl Settings {
             on_inertia,
             age: self.age,
             bond_strength: self.bond_strength,
+            neck_length: self.neck_length,
             threads: self.threads,
             records: self.records,
             ..CompressionSpec::default()

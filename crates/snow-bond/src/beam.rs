@@ -20,6 +20,17 @@ pub enum ShearDeformation {
     EulerBernoulli,
 }
 
+/// Which length of a bond bends, shears, twists and stretches.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum NeckLength {
+    /// The whole centre distance L: the grains are part of the beam.
+    #[default]
+    CentreDistance,
+    /// A neck of length λ r_b (capped at L) between rigid arms that reach
+    /// from each grain centre to the neck, (L − L_n)/2 long each.
+    RadiusMultiple(f64),
+}
+
 /// The stiffness constants of one beam bond.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BeamStiffness {
@@ -33,6 +44,13 @@ pub struct BeamStiffness {
     pub bending: f64,
     /// Shear-deformation parameter Φ (0 for Euler–Bernoulli).
     pub phi: f64,
+    /// Moment at a bond end per rotation of that end (the other held),
+    /// N m/rad.
+    pub near: f64,
+    /// Moment at a bond end per rotation of the other end, N m/rad.
+    pub far: f64,
+    /// Length of each rigid arm from a grain centre to the neck, m.
+    pub arm: f64,
 }
 
 /// `BeamBond`: the ice neck as an elastic cylinder of radius r_b and length
@@ -90,6 +108,7 @@ pub struct BeamBond {
     poisson_ratio: f64,
     shear: ShearDeformation,
     damping_ratio: f64,
+    neck: NeckLength,
     /// G, Pa.
     shear_modulus: f64,
     /// Φ L² / r_b² = 3 E / (κ G) (0 for Euler–Bernoulli).
@@ -111,6 +130,7 @@ impl BeamBond {
             poisson_ratio,
             shear: ShearDeformation::Timoshenko,
             damping_ratio: 0.0,
+            neck: NeckLength::CentreDistance,
             shear_modulus: youngs_modulus / (2.0 * (1.0 + poisson_ratio)),
             phi_factor: 0.0,
         };
@@ -136,6 +156,15 @@ impl BeamBond {
         self.shear = shear;
         self.phi_factor = self.phi_factor_of(shear);
         self
+    }
+
+    /// The same bond with this neck length (default: the centre distance).
+    pub fn with_neck_length(mut self, neck: NeckLength) -> Result<Self, ParamError> {
+        if let NeckLength::RadiusMultiple(lambda) = neck {
+            check_positive("neck length / bond radius", lambda, "1")?;
+        }
+        self.neck = neck;
+        Ok(self)
     }
 
     /// The same bond with damping of critical-damping ratio `ratio` (≥ 0).
@@ -167,30 +196,42 @@ impl BeamBond {
     /// The stiffness constants of `bond`.
     #[inline]
     pub fn stiffness_of(&self, bond: &Bond) -> BeamStiffness {
-        self.constants(bond.radius(), bond.inv_rest_length()).0
+        self.constants(bond.radius(), bond.rest_length())
     }
 
-    /// The stiffness constants and 1 / (1 + Φ) of a bond of radius `r` (m)
-    /// and inverse rest length `inv_l` (1/m), with one division.
+    /// The stiffness constants of a bond of radius `r` (m) and rest length
+    /// `l` (m): a neck of length L_n with rigid arms a = (L − L_n)/2 to the
+    /// grain centres, whose end-moment coefficients are those of the
+    /// clamped–clamped element carried to the centres,
+    /// near = c [(4+Φ) L_n² + 12 a L_n + 12 a²], far = c [(2−Φ) L_n² + 12 a L_n + 12 a²],
+    /// c = E I / ((1+Φ) L_n³).
     #[inline(always)]
-    fn constants(&self, r: f64, inv_l: f64) -> (BeamStiffness, f64) {
+    fn constants(&self, r: f64, l: f64) -> BeamStiffness {
         let e = self.youngs_modulus;
         let r2 = r * r;
-        let a = std::f64::consts::PI * r2;
-        let i = 0.25 * a * r2;
+        let area = std::f64::consts::PI * r2;
+        let i = 0.25 * area * r2;
+        let ln = match self.neck {
+            NeckLength::CentreDistance => l,
+            NeckLength::RadiusMultiple(lambda) => (lambda * r).min(l),
+        };
+        let arm = 0.5 * (l - ln);
+        let inv_l = 1.0 / ln;
         let phi = self.phi_factor * r2 * inv_l * inv_l;
         let inv_1p = 1.0 / (1.0 + phi);
         let bending = e * i * inv_l;
-        (
-            BeamStiffness {
-                axial: e * a * inv_l,
-                shear: 12.0 * bending * inv_l * inv_l * inv_1p,
-                twisting: self.shear_modulus * 2.0 * i * inv_l,
-                bending,
-                phi,
-            },
-            inv_1p,
-        )
+        let c = bending * inv_l * inv_l * inv_1p;
+        let arms = 12.0 * arm * (ln + arm);
+        BeamStiffness {
+            axial: e * area * inv_l,
+            shear: 12.0 * c,
+            twisting: self.shear_modulus * 2.0 * i * inv_l,
+            bending,
+            phi,
+            near: c * ((4.0 + phi) * ln * ln + arms),
+            far: c * ((2.0 - phi) * ln * ln + arms),
+            arm,
+        }
     }
 
     /// Loads of a chunk of bonds: the deformation measure, then the beam
@@ -217,14 +258,14 @@ impl BeamBond {
     ) {
         let n = bonds.len().min(N).min(k.len());
         let mut radius = [0.0; N];
-        let mut inv_l = [0.0; N];
+        let mut rest = [0.0; N];
         let mut mass = [0.0; N];
         let mut inertia = [0.0; N];
         for (b, bond) in bonds.iter().take(n).enumerate() {
             // scalar loads, not gathers (see `measure`)
             let bond = std::hint::black_box(bond);
             radius[b] = bond.radius();
-            inv_l[b] = bond.inv_rest_length();
+            rest[b] = bond.rest_length();
             if DAMPED {
                 mass[b] = bond.effective_mass();
                 inertia[b] = bond.effective_inertia();
@@ -240,13 +281,12 @@ impl BeamBond {
             ]
         };
         for b in 0..n {
-            let (s, inv_1p) = self.constants(radius[b], inv_l[b]);
+            let s = self.constants(radius[b], rest[b]);
             let axis = [d.axis[0][b], d.axis[1][b], d.axis[2][b]];
             let bi = [d.bend_i[0][b], d.bend_i[1][b], d.bend_i[2][b]];
             let bj = [d.bend_j[0][b], d.bend_j[1][b], d.bend_j[2][b]];
             let (stretch, twist, length, inv_length) = (d.stretch[b], d.twist[b], d.length[b], d.inv_length[b]);
-            let c = s.bending * inv_1p;
-            let (near, far) = ((4.0 + s.phi) * c, (2.0 - s.phi) * c);
+            let (near, far) = (s.near, s.far);
             let mut mi = [0.0; 3];
             let mut mj = [0.0; 3];
             for a in 0..3 {
@@ -304,7 +344,12 @@ impl BeamBond {
             ];
             out.axial[b] = tension;
             out.shear[b] = dot(fs, fs).sqrt();
-            out.bending[b] = dot(mi, mi).max(dot(mj, mj)).sqrt();
+            // the neck's end moments: the grains' moments less the arm's
+            // lever on the shear force (no arms: the same)
+            let lever = cross(axis, fs).map(|v| s.arm * v);
+            let tip_i = [mi[0] + lever[0], mi[1] + lever[1], mi[2] + lever[2]];
+            let tip_j = [mj[0] + lever[0], mj[1] + lever[1], mj[2] + lever[2]];
+            out.bending[b] = dot(tip_i, tip_i).max(dot(tip_j, tip_j)).sqrt();
             out.twisting[b] = twist_moment.abs();
         }
     }
@@ -327,8 +372,8 @@ impl BondLaw for BeamBond {
         let s = self.stiffness_of(bond);
         BondStiffness {
             translational: s.axial.max(s.shear),
-            // one end rotated, the other held: (4+Φ)/(1+Φ) E I / L
-            rotational: ((4.0 + s.phi) / (1.0 + s.phi) * s.bending).max(s.twisting),
+            // one end rotated, the other held
+            rotational: s.near.max(s.twisting),
         }
     }
 

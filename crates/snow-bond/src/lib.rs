@@ -28,7 +28,7 @@ pub mod store;
 #[cfg(feature = "testing")]
 pub mod testing;
 
-pub use beam::{BeamBond, BeamStiffness, ShearDeformation};
+pub use beam::{BeamBond, BeamStiffness, NeckLength, ShearDeformation};
 pub use bond::{Bond, BondOrigin};
 pub use formation::{BondFormation, ContactState, SustainedContact};
 pub use kinematics::{BondDeformation, BondEnd, BondKinematics};

@@ -217,3 +217,62 @@ fn the_kit_catches_defective_laws() {
     let e = check_bond_law(&defective::UnbalancedShear, 64).expect_err("unbalanced");
     assert!(e.message.contains("balance"), "{e}");
 }
+
+/// A short neck between rigid arms: with L_n = λ r_b = L/2 every mode has
+/// the stiffness of the neck alone (the arms only carry it to the centres):
+/// EA/L_n, 12EI/((1+Φ_n)L_n³), GJ/L_n and, in pure bending, EI/L_n, within
+/// 0.5 %; and the law passes the conformance kit.
+#[test]
+fn a_neck_between_rigid_arms_is_as_stiff_as_the_neck() {
+    use snow_bond::NeckLength;
+    let ln = 0.5 * L;
+    let law = BeamBond::ice()
+        .with_neck_length(NeckLength::RadiusMultiple(ln / RB))
+        .expect("valid");
+    let (e, g) = (law.youngs_modulus(), law.shear_modulus());
+    let (a, i, j) = (PI * RB * RB, PI * RB.powi(4) / 4.0, PI * RB.powi(4) / 2.0);
+    let kappa = law.shear_coefficient();
+    let phi = 12.0 * e * i / (kappa * g * a * ln * ln);
+    let small = 1e-6;
+    let mut k = rest();
+    k.j.position.x += small * L;
+    let axial = -load(&law, &k).force.x / (small * L);
+    let mut k = rest();
+    k.j.position.y += small * L;
+    let shear = -load(&law, &k).force.y / (small * L);
+    let mut k = rest();
+    k.j.orientation = DQuat::from_rotation_x(small);
+    let twisting = -load(&law, &k).torque_j.x / small;
+    let mut k = rest();
+    k.i.orientation = DQuat::from_rotation_z(-small);
+    k.j.orientation = DQuat::from_rotation_z(small);
+    let bending = -load(&law, &k).torque_j.z / (2.0 * small);
+    let expected = [
+        ("axial", e * a / ln, axial),
+        ("shear", 12.0 * e * i / (ln.powi(3) * (1.0 + phi)), shear),
+        ("twisting", g * j / ln, twisting),
+        ("bending", e * i / ln, bending),
+    ];
+    for (name, want, got) in expected {
+        assert!(rel(got, want) < 5e-3, "{name}: {got:e} vs {want:e}");
+    }
+    // in shear the neck's own end moments are V L_n / 2, not the centres'
+    let mut k = rest();
+    k.j.position.y += small * L;
+    let f = load(&law, &k);
+    assert!(
+        rel(f.load.bending, 0.5 * f.load.shear * ln) < 1e-5,
+        "{:e} vs {:e}",
+        f.load.bending,
+        0.5 * f.load.shear * ln
+    );
+    // stiffer than the same neck spanning the whole centre distance
+    let long = BeamBond::ice();
+    assert!(law.stiffness(&bond()).rotational > long.stiffness(&bond()).rotational);
+    if let Err(e) = check_bond_law(&law, 128) {
+        panic!("{e}");
+    }
+    assert!(BeamBond::ice()
+        .with_neck_length(NeckLength::RadiusMultiple(0.0))
+        .is_err());
+}

@@ -17,7 +17,7 @@ use std::time::Instant;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 use snow_bond::creep::{CreepScheme, GlenCreep};
-use snow_bond::{BeamBond, BondModel, MaxStress, SustainedContact};
+use snow_bond::{BeamBond, BondModel, MaxStress, NeckLength, SustainedContact};
 use snow_contact::normal::WaltonBraun;
 use snow_contact::tangential::CoulombSpring;
 use snow_contact::ContactModel;
@@ -75,6 +75,9 @@ pub struct CompressionSpec {
     pub age: f64,
     /// Bond tensile and shear strength, Pa.
     pub bond_strength: f64,
+    /// Neck length over bond radius λ (rigid arms to the grain centres);
+    /// 0: the neck spans the whole centre distance.
+    pub neck_length: f64,
     /// Whether bonds creep (Glen, backward Euler).
     pub creep: bool,
     /// Contact time after which touching grains freeze into a bond, s of
@@ -99,6 +102,7 @@ impl Default for CompressionSpec {
             on_inertia: OnInertia::Stop,
             age: 0.0,
             bond_strength: 1.1e6,
+            neck_length: 0.0,
             creep: true,
             formation_time: 1.0,
             records: 200,
@@ -296,7 +300,13 @@ pub fn build(spec: &CompressionSpec, scale: f64) -> Result<(Simulation, SampleRe
         Box::new(WaltonBraun::from_restitution(k1, 0.5)?),
         Box::new(CoulombSpring::new(2.0 / 7.0 * k1)?.with_friction(0.3)?),
     );
-    let mut bonds = BondModel::new(Box::new(BeamBond::ice()))
+    snow_core::error::check_non_negative("neck length / bond radius", spec.neck_length, "1")?;
+    let neck = if spec.neck_length > 0.0 {
+        NeckLength::RadiusMultiple(spec.neck_length)
+    } else {
+        NeckLength::CentreDistance
+    };
+    let mut bonds = BondModel::new(Box::new(BeamBond::ice().with_neck_length(neck)?))
         .with_rupture(Box::new(MaxStress::new(spec.bond_strength, spec.bond_strength)?))
         .with_sintering(Box::new(snow_bond::HobbsMason::default()));
     if spec.creep {
