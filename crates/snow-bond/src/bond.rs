@@ -115,14 +115,7 @@ impl Bond {
     /// Peak rim stresses under `load` (see [`BondLoad::stress`]), Pa.
     #[inline]
     pub fn stress(&self, load: &BondLoad) -> BondStress {
-        // 1/A = 1/(π r²), r/I = 4/(π r³), r/J = 2/(π r³)
-        let inv_r = 1.0 / self.radius;
-        let inv_a = std::f64::consts::FRAC_1_PI * inv_r * inv_r;
-        let r_over_i = 4.0 * inv_a * inv_r;
-        BondStress {
-            tensile: load.axial * inv_a + load.bending * r_over_i,
-            shear: load.shear * inv_a + 0.5 * load.twisting * r_over_i,
-        }
+        load.stress(self.radius)
     }
 
     /// Effective mass of the pair, kg.

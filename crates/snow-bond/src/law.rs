@@ -29,12 +29,27 @@ impl BondLoad {
     /// τ_max = |F_s|/A + |M_t| r_b/J.
     #[inline]
     pub fn stress(&self, radius: f64) -> BondStress {
-        let area = std::f64::consts::PI * radius * radius;
-        let i = 0.25 * area * radius * radius;
+        // 1/A = 1/(π r²), r/I = 4/(π r³), r/J = 2/(π r³)
+        let inv_r = 1.0 / radius;
+        let inv_a = std::f64::consts::FRAC_1_PI * inv_r * inv_r;
+        let r_over_i = 4.0 * inv_a * inv_r;
         BondStress {
-            tensile: self.axial / area + self.bending * radius / i,
-            shear: self.shear / area + self.twisting * radius / (2.0 * i),
+            tensile: self.axial * inv_a + self.bending * r_over_i,
+            shear: self.shear * inv_a + 0.5 * self.twisting * r_over_i,
         }
+    }
+
+    /// The rim stresses that drive creep, Pa: the normal one
+    /// |F_n|/A + |M_b| r_b/I (of either sign of F_n) and the shear one
+    /// |F_s|/A + |M_t| r_b/J.
+    #[inline]
+    pub fn creep_stress(&self, radius: f64) -> (f64, f64) {
+        let s = BondLoad {
+            axial: self.axial.abs(),
+            ..*self
+        }
+        .stress(radius);
+        (s.tensile, s.shear)
     }
 }
 

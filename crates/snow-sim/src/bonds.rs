@@ -303,11 +303,7 @@ impl BondEngine {
                 let rate = creep_law.uniaxial_coefficient(temperature);
                 let exponent = creep_law.exponent();
                 for (b, bond) in bonds.iter().enumerate() {
-                    let r = bond.radius();
-                    let inv_a = std::f64::consts::FRAC_1_PI / (r * r);
-                    let r_over_i = 4.0 * inv_a / r;
-                    let normal = out.axial[b].abs() * inv_a + out.bending[b] * r_over_i;
-                    let shear_stress = out.shear[b] * inv_a + 0.5 * out.twisting[b] * r_over_i;
+                    let (normal, shear_stress) = out.load(b).creep_stress(bond.radius());
                     let f = relax_bond(scheme, normal, shear_stress, youngs, shear, rate, exponent, creep_dt);
                     if f.normal < 1.0 || f.twist < 1.0 {
                         scale_loads(out, b, &deformation.get(b).axis, f.normal, f.twist);
@@ -322,11 +318,10 @@ impl BondEngine {
                 *s = bond.stress(&out.load(b));
             }
             if creeps {
-                // equivalent rim stress √(σ_N² + 3τ²), with σ_N from |F_n|
-                for (b, (s, bond)) in stress.iter().zip(bonds).enumerate() {
-                    let axial = out.axial[b] / bond.area();
-                    let normal = s.tensile - axial + axial.abs();
-                    max_equivalent = max_equivalent.max(normal * normal + 3.0 * s.shear * s.shear);
+                // equivalent rim stress √(σ_N² + 3τ²) of the creep law
+                for (b, bond) in bonds.iter().enumerate() {
+                    let (normal, shear) = out.load(b).creep_stress(bond.radius());
+                    max_equivalent = max_equivalent.max(normal * normal + 3.0 * shear * shear);
                 }
             }
             broken.clear();
