@@ -31,6 +31,34 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
 
+/// The static stiffness of each mode of a bond along x, from a strain of
+/// 1e-6: axial (j moved along the axis), shear (j moved across it, both
+/// grains held against rotation), torsion (j turned about it) and pure
+/// bending (the ends turned oppositely about z, moment per relative
+/// rotation), which must need no shear force.
+fn mode_stiffness(law: &BeamBond) -> [f64; 4] {
+    let small = 1e-6;
+    let mut k = rest();
+    k.j.position.x += small * L;
+    let axial = -load(law, &k).force.x / (small * L);
+    let mut k = rest();
+    k.j.position.y += small * L;
+    let shear = -load(law, &k).force.y / (small * L);
+    let mut k = rest();
+    k.j.orientation = DQuat::from_rotation_x(small);
+    let twisting = -load(law, &k).torque_j.x / small;
+    let mut k = rest();
+    k.i.orientation = DQuat::from_rotation_z(-small);
+    k.j.orientation = DQuat::from_rotation_z(small);
+    let f = load(law, &k);
+    let bending = -f.torque_j.z / (2.0 * small);
+    assert!(
+        f.force.length() < 1e-9 * bending / L,
+        "pure bending needs no shear force"
+    );
+    [axial, shear, twisting, bending]
+}
+
 /// Stiffness formulas of PHYSICS.md §3 with A = π r_b², I = π r_b⁴/4, J = 2I.
 #[test]
 fn each_mode_has_the_beam_stiffness_within_half_a_percent() {
@@ -45,29 +73,7 @@ fn each_mode_has_the_beam_stiffness_within_half_a_percent() {
         ("twisting", g * j / L),
         ("bending", e * i / L),
     ];
-    let small = 1e-6;
-    // axial: j moved along the axis
-    let mut k = rest();
-    k.j.position.x += small * L;
-    let axial = -load(&law, &k).force.x / (small * L);
-    // shear: j moved across the axis, both grains held against rotation
-    let mut k = rest();
-    k.j.position.y += small * L;
-    let shear = -load(&law, &k).force.y / (small * L);
-    // torsion: j turned about the axis
-    let mut k = rest();
-    k.j.orientation = DQuat::from_rotation_x(small);
-    let twisting = -load(&law, &k).torque_j.x / small;
-    // pure bending: ends turned oppositely about z, relative rotation 2θ
-    let mut k = rest();
-    k.i.orientation = DQuat::from_rotation_z(-small);
-    k.j.orientation = DQuat::from_rotation_z(small);
-    let f = load(&law, &k);
-    let bending = -f.torque_j.z / (2.0 * small);
-    assert!(
-        f.force.length() < 1e-9 * bending / L,
-        "pure bending needs no shear force"
-    );
+    let [axial, shear, twisting, bending] = mode_stiffness(&law);
     for ((name, want), got) in expected.iter().zip([axial, shear, twisting, bending]) {
         assert!(rel(got, *want) < 5e-3, "{name}: {got:e} vs {want:e}");
     }
@@ -234,19 +240,7 @@ fn a_neck_between_rigid_arms_is_as_stiff_as_the_neck() {
     let kappa = law.shear_coefficient();
     let phi = 12.0 * e * i / (kappa * g * a * ln * ln);
     let small = 1e-6;
-    let mut k = rest();
-    k.j.position.x += small * L;
-    let axial = -load(&law, &k).force.x / (small * L);
-    let mut k = rest();
-    k.j.position.y += small * L;
-    let shear = -load(&law, &k).force.y / (small * L);
-    let mut k = rest();
-    k.j.orientation = DQuat::from_rotation_x(small);
-    let twisting = -load(&law, &k).torque_j.x / small;
-    let mut k = rest();
-    k.i.orientation = DQuat::from_rotation_z(-small);
-    k.j.orientation = DQuat::from_rotation_z(small);
-    let bending = -load(&law, &k).torque_j.z / (2.0 * small);
+    let [axial, shear, twisting, bending] = mode_stiffness(&law);
     let expected = [
         ("axial", e * a / ln, axial),
         ("shear", 12.0 * e * i / (ln.powi(3) * (1.0 + phi)), shear),
