@@ -4,7 +4,7 @@ use snow_core::error::{check_non_negative, check_open, check_positive};
 use snow_core::{Material, ParamError, StepContext};
 
 use crate::batch::{measure, DeformationBatch, ForceBatch, KinematicsBatch};
-use crate::bond::Bond;
+use crate::bond::{Bond, ElasticFractions};
 use crate::kinematics::BondKinematics;
 use crate::law::{BondForce, BondLaw, BondStiffness};
 
@@ -375,6 +375,25 @@ impl BondLaw for BeamBond {
             // one end rotated, the other held
             rotational: s.near.max(s.twisting),
         }
+    }
+
+    /// The elastic fractions are the ratios of the old to the new
+    /// stiffness of each mode (axial; end rotations of the same sense,
+    /// near + far; of opposite sense, near − far; twist), so the Timoshenko
+    /// correction and a neck of length λ r_b, which lengthens as it
+    /// thickens, are accounted for.
+    fn grown(&self, bond: &Bond, kinematics: &BondKinematics, radius: f64) -> Result<Bond, ParamError> {
+        let mut grown = *bond;
+        grown.set_radius(radius)?;
+        let (old, new) = (self.stiffness_of(bond), self.stiffness_of(&grown));
+        let keep = ElasticFractions {
+            stretch: old.axial / new.axial,
+            shear: (old.near + old.far) / (new.near + new.far),
+            bending: (old.near - old.far) / (new.near - new.far),
+            twist: old.twisting / new.twisting,
+        };
+        grown.relax_modes(kinematics, &bond.deformation(kinematics), keep);
+        Ok(grown)
     }
 
     fn force(&self, bond: &Bond, kinematics: &BondKinematics, _history: &mut [f64], _ctx: &StepContext) -> BondForce {

@@ -186,20 +186,40 @@ impl Bond {
     /// reference twist turns with the twist; all in the grains' body frames,
     /// so the update is objective.
     pub fn relax(&mut self, k: &BondKinematics, d: &BondDeformation, normal: f64, twist: f64) {
-        let creep = 1.0 - normal;
-        let rest = self.rest_length + creep * d.stretch;
+        self.relax_modes(
+            k,
+            d,
+            ElasticFractions {
+                stretch: normal,
+                shear: normal,
+                bending: normal,
+                twist,
+            },
+        );
+    }
+
+    /// Moves the rest state so that the given fractions of the deformation
+    /// `d` (in state `k`) stay elastic ([`Bond::relax`] with a fraction per
+    /// mode).
+    pub fn relax_modes(&mut self, k: &BondKinematics, d: &BondDeformation, keep: ElasticFractions) {
+        let rest = self.rest_length + (1.0 - keep.stretch) * d.stretch;
         if rest > 0.0 {
             self.rest_length = rest;
         }
+        // end rotations: the same-sense part (shear) and the opposite-sense
+        // part (bending) keep their own fractions
+        let (same, opposite) = (0.5 * (d.bend_i + d.bend_j), 0.5 * (d.bend_i - d.bend_j));
+        let keep_i = same * keep.shear + opposite * keep.bending;
+        let keep_j = same * keep.shear - opposite * keep.bending;
         // world-frame creep rotations of the material axes, as body-frame rotations
         let (qi, qj) = (k.i.orientation, k.j.orientation);
-        let turn_i = qi.inverse() * DQuat::from_scaled_axis(-creep * d.bend_i) * qi;
-        let turn_j = qj.inverse() * DQuat::from_scaled_axis(-creep * d.bend_j) * qj;
+        let turn_i = qi.inverse() * DQuat::from_scaled_axis(keep_i - d.bend_i) * qi;
+        let turn_j = qj.inverse() * DQuat::from_scaled_axis(keep_j - d.bend_j) * qj;
         let a_i = (turn_i * self.attachment).normalize();
         // aⱼ = c aᵢ must follow both turns: c' = turn_j c turn_i⁻¹
         let c = turn_j * self.reference_twist * turn_i.inverse();
         // twist: relative rotation qᵢ⁻¹ qⱼ c gains −(1 − f_t) φ about aᵢ
-        let untwist = DQuat::from_axis_angle(a_i, -(1.0 - twist) * d.twist);
+        let untwist = DQuat::from_axis_angle(a_i, -(1.0 - keep.twist) * d.twist);
         self.attachment = a_i;
         self.reference_twist = (c * untwist).normalize();
     }
@@ -213,4 +233,18 @@ impl Bond {
         measure(std::slice::from_ref(self), &batch, &mut out);
         out.get(0)
     }
+}
+
+/// Fractions of a bond's deformation that stay elastic when its rest state
+/// moves (creep, growth), one per mode, each in [0, 1].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ElasticFractions {
+    /// Of the stretch.
+    pub stretch: f64,
+    /// Of the same-sense end rotations (the shear mode of the beam).
+    pub shear: f64,
+    /// Of the opposite-sense end rotations (pure bending).
+    pub bending: f64,
+    /// Of the twist.
+    pub twist: f64,
 }

@@ -3,10 +3,10 @@
 use std::fmt::Debug;
 
 use glam::DVec3;
-use snow_core::{HistoryField, StepContext};
+use snow_core::{HistoryField, ParamError, StepContext};
 
 use crate::batch::{ForceBatch, KinematicsBatch, BATCH};
-use crate::bond::Bond;
+use crate::bond::{Bond, ElasticFractions};
 use crate::kinematics::BondKinematics;
 
 /// The load a bond carries, as magnitudes in the bond frame.
@@ -133,6 +133,29 @@ pub trait BondLaw: Send + Sync + Debug {
 
     /// Force and moments of one bond; may update its history slice.
     fn force(&self, bond: &Bond, kinematics: &BondKinematics, history: &mut [f64], ctx: &StepContext) -> BondForce;
+
+    /// `bond` after its neck grew to `radius` (m) by the deposition of
+    /// unstressed ice (sintering): the loads in state `kinematics` stay
+    /// what they were, so growth does no work. The provided method keeps
+    /// the fraction (r/r')² of the stretch and (r/r')⁴ of the end rotations
+    /// and twist elastic: exact for a neck of fixed length whose stiffnesses
+    /// scale with its area and second moment, to first order in the strain
+    /// (the rest length moves). Laws whose stiffness depends otherwise on
+    /// the radius override it.
+    fn grown(&self, bond: &Bond, kinematics: &BondKinematics, radius: f64) -> Result<Bond, ParamError> {
+        let mut grown = *bond;
+        grown.set_radius(radius)?;
+        let area = (bond.radius() / radius).powi(2);
+        let second_moment = area * area;
+        let keep = ElasticFractions {
+            stretch: area,
+            shear: second_moment,
+            bending: second_moment,
+            twist: second_moment,
+        };
+        grown.relax_modes(kinematics, &bond.deformation(kinematics), keep);
+        Ok(grown)
+    }
 
     /// Forces of a chunk of at most [`BATCH`] bonds: `kinematics` holds
     /// their grains' states as arrays, `history` holds `history_len()`

@@ -29,7 +29,7 @@ pub mod store;
 pub mod testing;
 
 pub use beam::{BeamBond, BeamStiffness, NeckLength, ShearDeformation};
-pub use bond::{Bond, BondOrigin};
+pub use bond::{Bond, BondOrigin, ElasticFractions};
 pub use formation::{BondFormation, ContactState, SustainedContact};
 pub use kinematics::{BondDeformation, BondEnd, BondKinematics};
 pub use law::{balanced, BondForce, BondLaw, BondLoad, BondStiffness, BondStress};

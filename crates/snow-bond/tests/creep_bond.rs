@@ -3,7 +3,7 @@
 
 use proptest::prelude::*;
 use snow_bond::testing::bond_case;
-use snow_bond::{BeamBond, BondLaw};
+use snow_bond::{BeamBond, BondLaw, NeckLength, ShearDeformation};
 use snow_core::StepContext;
 
 proptest! {
@@ -46,5 +46,53 @@ proptest! {
         flat.relax(&k, &bond.deformation(&k), 0.0, 0.0);
         let rest = law.force(&flat, &k, &mut [], &ctx).energy;
         prop_assert!(rest <= 1e-6 * before + 1e-30, "fully relaxed energy {rest:e} of {before:e}");
+    }
+}
+
+proptest! {
+    /// A deformed neck that grows by sintering keeps its loads: the new ice
+    /// is deposited unstressed, so growth does no work. For the beam laws
+    /// (full-length, Euler–Bernoulli, and a short neck between rigid arms)
+    /// force and moments stay within 1 % of their magnitude for strains up
+    /// to 1e-3 and growth up to threefold (the rest length moves with the
+    /// stretch, a first-order effect; 0.2 % is too tight).
+    #[test]
+    fn a_growing_neck_keeps_its_loads(case in bond_case(1e-3), growth in 1.0f64..3.0) {
+        let ctx = StepContext::new(1e-7, 0.0);
+        let k = case.deformed;
+        let laws = [
+            BeamBond::ice(),
+            BeamBond::ice().with_shear(ShearDeformation::EulerBernoulli),
+            BeamBond::ice().with_neck_length(NeckLength::RadiusMultiple(1.0)).expect("a valid neck"),
+        ];
+        for law in laws {
+            let bond = case.bond(false);
+            let before = law.force(&bond, &k, &mut [], &ctx);
+            let thicker = law.grown(&bond, &k, growth * bond.radius()).expect("a larger radius");
+            prop_assert!((thicker.radius() - growth * bond.radius()).abs() <= 1e-15 * thicker.radius());
+            let after = law.force(&thicker, &k, &mut [], &ctx);
+            let scale = before.force.length() + 1e-9 * law.stiffness(&bond).translational * bond.rest_length();
+            let mscale = before.torque_i.length().max(before.torque_j.length()) + 1e-9 * law.stiffness(&bond).rotational;
+            prop_assert!((after.force - before.force).length() <= 1e-2 * scale, "{:?} -> {:?}", before.force, after.force);
+            prop_assert!((after.torque_i - before.torque_i).length() <= 1e-2 * mscale);
+            prop_assert!((after.torque_j - before.torque_j).length() <= 1e-2 * mscale);
+        }
+    }
+
+    /// Growth is objective: growing a neck in a rigidly moved state gives
+    /// the rotated loads of growing it in the original state.
+    #[test]
+    fn growth_is_objective(case in bond_case(1e-3), growth in 1.0f64..3.0) {
+        let law = BeamBond::ice();
+        let ctx = StepContext::new(1e-7, 0.0);
+        let k = case.deformed;
+        let moved = k.rigidly_moved(case.rotation, case.pivot, case.shift, glam::DVec3::ZERO, glam::DVec3::ZERO);
+        let bond = case.bond(false);
+        let a = law.grown(&bond, &k, growth * bond.radius()).expect("a larger radius");
+        let b = law.grown(&bond, &moved, growth * bond.radius()).expect("a larger radius");
+        let fa = law.force(&a, &k, &mut [], &ctx);
+        let fb = law.force(&b, &moved, &mut [], &ctx);
+        let scale = fa.force.length() + 1e-9 * law.stiffness(&a).translational * a.rest_length();
+        prop_assert!((fb.force - case.rotation * fa.force).length() <= 1e-6 * scale);
     }
 }
