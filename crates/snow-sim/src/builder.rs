@@ -21,7 +21,9 @@ use crate::simulation::Simulation;
 pub enum TimeStep {
     /// This step, s. Rejected if above the critical step.
     Fixed(f64),
-    /// `safety` (in (0, 1]) times the critical step.
+    /// `safety` (in (0, 1]) times the critical step; it follows the
+    /// critical step down when bonds formed or grown during the run make it
+    /// smaller.
     Auto {
         /// Fraction of the critical step.
         safety: f64,
@@ -364,6 +366,10 @@ impl SimulationBuilder {
             gravity: self.gravity,
             dt,
             critical_dt: critical.limit(),
+            auto_safety: match self.time_step {
+                TimeStep::Auto { safety } => Some(safety),
+                TimeStep::Fixed(_) => None,
+            },
             time: 0.0,
             step: 0,
             model: self.model,

@@ -39,6 +39,8 @@ pub struct Simulation {
     pub(crate) gravity: DVec3,
     pub(crate) dt: f64,
     pub(crate) critical_dt: f64,
+    /// Fraction of the critical step kept by an automatic time step.
+    pub(crate) auto_safety: Option<f64>,
     pub(crate) time: f64,
     pub(crate) step: u64,
     pub(crate) model: ContactModel,
@@ -107,7 +109,9 @@ impl Simulation {
         self.wall_force.get(w).copied()
     }
 
-    /// Time step, s.
+    /// Time step, s. An automatic step ([`crate::TimeStep::Auto`]) shrinks
+    /// with the critical step when bonds formed or grown during the run
+    /// stiffen the scene; a fixed one stops the run instead.
     pub fn dt(&self) -> f64 {
         self.dt
     }
@@ -428,6 +432,10 @@ impl Simulation {
         if let Some(b) = &self.bonds {
             let (translational, rotational) = b.critical_time_step(&self.particles);
             self.critical_dt = self.critical_dt.min(translational).min(rotational);
+            if let Some(safety) = self.auto_safety {
+                // an automatic step stays the same fraction of the critical one
+                self.dt = self.dt.min(safety * self.critical_dt);
+            }
         }
     }
 

@@ -14,7 +14,8 @@ const R: f64 = 0.5e-3;
 /// A bond of r_b = 0.05 r between a fixed and a prescribed grain, at −5 °C
 /// with time scale S = 1e6: after n steps its radius is what the law gives
 /// for S n Δt of sintering (to the 1e-3 that may be pending between
-/// applications), the critical step has dropped, and
+/// applications), the critical step and with it the automatic time step
+/// have dropped, and
 /// pulled apart it breaks at σ_t π r_b² of its grown radius (1 %).
 #[test]
 fn a_sintering_neck_grows_stiffens_and_strengthens() {
@@ -46,8 +47,13 @@ fn a_sintering_neck_grows_stiffens_and_strengthens() {
         compression: 0.0,
     };
     let t = ZERO_CELSIUS - 5.0;
-    // one exact step over the whole time: the law's integration does not depend on the step
-    let want = law.grow(&neck, t, scale * steps as f64 * sim.dt());
+    // one exact step over the whole time: the law's integration does not
+    // depend on the step (which shrinks as the neck stiffens)
+    assert!(
+        sim.dt() < 0.2 * critical0,
+        "the automatic step follows the critical step"
+    );
+    let want = law.grow(&neck, t, sim.physical_time());
     eprintln!(
         "neck {r0:e} -> {grown:e} m (law {want:e}); critical step {critical0:e} -> {:e} s",
         sim.critical_dt()
