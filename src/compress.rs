@@ -60,6 +60,9 @@ pub struct Settings {
     /// Neck length over bond radius (a neck between rigid arms); 0: the neck spans the centre distance.
     #[arg(long, default_value_t = 0.0)]
     pub neck_length: f64,
+    /// Thickness of the grain layers frozen to the platens, in grain diameters (0: plain walls).
+    #[arg(long, default_value_t = 1.0)]
+    pub platen_layer: f64,
     /// Seed of the sample.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -144,6 +147,7 @@ impl Settings {
             age: self.age,
             bond_strength: self.bond_strength,
             neck_length: self.neck_length,
+            platen_layer: self.platen_layer,
             threads: self.threads,
             records: self.records,
             ..CompressionSpec::default()
@@ -204,7 +208,8 @@ fn compress_into(settings: &Settings, out: &Path, label: &str) -> Result<Compres
             .map_err(|e| e.to_string())?,
     );
     let mut next = 0;
-    let mut write = |sim: &snow_dem::sim::Simulation, r: &CompressionRecord| -> Result<(), String> {
+    let mut write = |rig: &snow_dem::sim::compression::Rig, r: &CompressionRecord| -> Result<(), String> {
+        let sim = &rig.sim;
         csv.row(&r.values()).map_err(|e| format!("stress_strain.csv: {e}"))?;
         while next < snapshots.len() && r.strain >= snapshots[next] - 1e-12 {
             let grains = out.join(format!("vtk/grains_{next:03}.vtk"));

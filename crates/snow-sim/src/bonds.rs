@@ -46,7 +46,7 @@ struct BondScratch {
     kinematics: Box<KinematicsBatch>,
     out: Box<ForceBatch>,
     broken: Vec<(usize, RuptureMode)>,
-    grown: Vec<(usize, f64)>,
+    grown: Vec<(usize, Bond)>,
     deformation: Box<DeformationBatch>,
     crept: Vec<(usize, Bond)>,
 }
@@ -352,7 +352,7 @@ impl BondEngine {
                 stats.stored_energy += out.energy[b];
                 stats.max_tensile_stress = stats.max_tensile_stress.max(stress[b].tensile);
                 stats.max_shear_stress = stats.max_shear_stress.max(stress[b].shear);
-                if let Some(law) = sintering {
+                if let Some(sinter) = sintering {
                     let (ri, rj) = (k.radius[i], k.radius[j]);
                     let bond = &bonds[b];
                     let neck = Neck {
@@ -361,9 +361,16 @@ impl BondEngine {
                         effective_radius: ri * rj / (ri + rj),
                         compression: (-out.axial[b]).max(0.0),
                     };
-                    let r = law.grow(&neck, temperature, sinter_dt);
+                    let r = sinter.grow(&neck, temperature, sinter_dt);
                     if r > neck.radius {
-                        grown.push((base + b, r));
+                        // grow the crept rest state if the bond crept in this pass
+                        let now = match crept.last() {
+                            Some(&(k, relaxed)) if k == base + b => relaxed,
+                            _ => *bond,
+                        };
+                        if let Ok(thicker) = law.grown(&now, &kinematics.get(b), r) {
+                            grown.push((base + b, thicker));
+                        }
                     }
                     let thinnest = self.slow.thinnest.get_or_insert((r, neck.grain_radius));
                     if r < thinnest.0 {
@@ -379,11 +386,11 @@ impl BondEngine {
             bonds[b] = relaxed;
         }
         stats.crept = crept.len();
-        for &(b, r) in grown.iter() {
-            if bonds[b].set_radius(r).is_ok() {
-                stats.grew += 1;
-            }
+        // necks grown by sintering, deposited without stress
+        for &(b, thicker) in grown.iter() {
+            bonds[b] = thicker;
         }
+        stats.grew = grown.len();
         stats.broke = self.broken.len();
         stats
     }

@@ -22,13 +22,13 @@ use snow_contact::normal::WaltonBraun;
 use snow_contact::tangential::CoulombSpring;
 use snow_contact::ContactModel;
 use snow_core::error::check_positive;
-use snow_core::{Environment, Material, MaterialTable, ParamError, Wall};
+use snow_core::{Environment, Material, MaterialTable, MotionKind, ParamError, ParticleTag, Wall};
 use snow_integrate::LocalDamping;
 use thiserror::Error;
 
 use crate::error::{RunError, SetupError};
 use crate::sample::{generate, SampleReport, SampleSpec};
-use crate::{Simulation, SimulationBuilder};
+use crate::{Simulation, SimulationBuilder, TimeStep};
 
 /// How the time-scaling factor is chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -83,6 +83,18 @@ pub struct CompressionSpec {
     /// Contact time after which touching grains freeze into a bond, s of
     /// physical time (0: no new bonds).
     pub formation_time: f64,
+    /// Thickness of the grain layers frozen to the platens, in grain
+    /// diameters: grains whose surface comes this close to a sample end
+    /// move with its platen (0: the platens are plain walls that only
+    /// push).
+    pub platen_layer: f64,
+    /// Strain over which the top platen accelerates smoothly (half a cosine)
+    /// from rest to its full speed: a sudden start would send a stress
+    /// wave of ρ c v through the sample.
+    pub ramp_strain: f64,
+    /// Time step as a fraction of the critical step √(m/k) of the stiffest
+    /// single spring (bond or contact), in (0, 1].
+    pub time_step_safety: f64,
     /// Records (rows of the stress–strain series).
     pub records: usize,
     /// Worker threads (0: rayon's default).
@@ -105,6 +117,9 @@ impl Default for CompressionSpec {
             neck_length: 0.0,
             creep: true,
             formation_time: 1.0,
+            platen_layer: 1.0,
+            ramp_strain: 2e-4,
+            time_step_safety: 0.35,
             records: 200,
             threads: 0,
         }
@@ -270,6 +285,9 @@ pub fn time_scale_for(spec: &CompressionSpec) -> f64 {
     }
 }
 
+/// Steps between updates of the platen speed during the ramp.
+const RAMP_UPDATE: u64 = 8;
+
 /// Heights of the platens that just touch the lowest and the highest
 /// grain, m.
 fn platen_heights(p: &snow_core::Particles) -> (f64, f64) {
@@ -281,16 +299,103 @@ fn platen_heights(p: &snow_core::Particles) -> (f64, f64) {
     (lo, hi)
 }
 
-/// Builds the sample and the simulation of `spec`, with time scale `scale`.
-pub fn build(spec: &CompressionSpec, scale: f64) -> Result<(Simulation, SampleReport), CompressionError> {
+/// A sample in the test rig: the simulation (walls 0 and 1 are the bottom
+/// and top platens), the grains frozen to each platen, and the geometry.
+pub struct Rig {
+    /// The running test.
+    pub sim: Simulation,
+    /// The sample as generated.
+    pub report: SampleReport,
+    /// Tags of the grains frozen to the bottom and to the top platen.
+    pub platen_grains: [Vec<ParticleTag>; 2],
+    /// Initial sample height (platen to platen), m.
+    pub height: f64,
+    /// Initial cross-section, m².
+    pub area: f64,
+    /// Full speed of the top platen, m/s of simulated time.
+    pub speed: f64,
+    /// Initial height of the top platen, m.
+    top0: f64,
+}
+
+impl Rig {
+    /// Axial forces on the bottom and the top platen, N (compression
+    /// positive): the walls' contact forces plus the forces on the grains
+    /// frozen to them.
+    pub fn platen_forces(&self) -> [f64; 2] {
+        let p = self.sim.particles();
+        let mut out = [0.0; 2];
+        for (w, (grains, sign)) in self.platen_grains.iter().zip([-1.0, 1.0]).enumerate() {
+            let wall = self.sim.wall_force(w).map_or(0.0, |f| f.z);
+            let held: f64 = grains.iter().filter_map(|&t| p.index_of(t)).map(|i| p.force[i].z).sum();
+            out[w] = sign * (wall + held);
+        }
+        out
+    }
+
+    /// Axial strain: top platen displacement over the initial height.
+    pub fn strain(&self) -> f64 {
+        (self.top0 - self.sim.walls()[1].point().z) / self.height
+    }
+
+    /// Moves the top platen and the grains frozen to it down at `speed`
+    /// (m/s).
+    pub fn set_platen_speed(&mut self, speed: f64) -> Result<(), ParamError> {
+        let v = DVec3::new(0.0, 0.0, -speed);
+        if let Some(top) = self.sim.wall_mut(1) {
+            *top = top.with_velocity(v)?;
+        }
+        let p = self.sim.particles_mut();
+        for &t in &self.platen_grains[1] {
+            if let Some(i) = p.index_of(t) {
+                p.kinematics_mut().velocity[i] = v;
+            }
+        }
+        Ok(())
+    }
+
+    /// Heights of the planes through the centres of the innermost frozen
+    /// grains, bottom and top, m: the gauge section between them holds
+    /// only free grains. Without frozen grains, the platens.
+    pub fn gauge(&self) -> (f64, f64) {
+        let p = self.sim.particles();
+        let walls = self.sim.walls();
+        let (mut lo, mut hi) = (walls[0].point().z, walls[1].point().z);
+        for &t in &self.platen_grains[0] {
+            if let Some(i) = p.index_of(t) {
+                lo = lo.max(p.position[i].z);
+            }
+        }
+        for &t in &self.platen_grains[1] {
+            if let Some(i) = p.index_of(t) {
+                hi = hi.min(p.position[i].z);
+            }
+        }
+        (lo, hi)
+    }
+}
+
+/// Builds the sample and the rig of `spec`, with time scale `scale`, at
+/// rest (the loading speed S ε̇ H is in [`Rig::speed`]).
+pub fn build(spec: &CompressionSpec, scale: f64) -> Result<Rig, CompressionError> {
     check_positive("strain rate", spec.strain_rate, "1/s")?;
     snow_core::error::check_half_open("final strain", spec.final_strain, 0.0, 0.9, "1", "(0, 0.9]")?;
     check_positive("inertial-number limit", spec.inertial_limit, "1")?;
     check_positive("bond strength", spec.bond_strength, "Pa")?;
     snow_core::error::check_non_negative("sample age", spec.age, "s")?;
     snow_core::error::check_non_negative("bond formation time", spec.formation_time, "s")?;
+    snow_core::error::check_non_negative("platen layer", spec.platen_layer, "grain diameters")?;
+    if 4.0 * spec.platen_layer * spec.sample.grain_radius > 0.5 * spec.sample.height {
+        return Err(ParamError::OutOfRange {
+            field: "platen layer",
+            value: spec.platen_layer,
+            unit: "grain diameters",
+            valid: "[0, a quarter of the sample height in grain diameters]: the two layers must leave a free middle",
+        }
+        .into());
+    }
     let materials = MaterialTable::single(Material::ICE)?;
-    let sample = generate(&spec.sample, &materials)?;
+    let mut sample = generate(&spec.sample, &materials)?;
     let env = Environment::celsius(spec.temperature_celsius, scale)?;
     let r = spec.sample.grain_radius;
     // contact: Walton–Braun, k1 below a bond's axial stiffness, so that the
@@ -315,8 +420,26 @@ pub fn build(spec: &CompressionSpec, scale: f64) -> Result<(Simulation, SampleRe
     if spec.formation_time > 0.0 {
         bonds = bonds.with_formation(Box::new(SustainedContact::new(spec.formation_time, 1e-4, 1.0)?));
     }
-    // platens touching the lowest and highest grain, without overlap
+    // platens touching the lowest and highest grain, without overlap; the
+    // grains near them frozen to them
     let (bottom, top) = platen_heights(&sample.particles);
+    let height = top - bottom;
+    let speed = scale * spec.strain_rate * height;
+    let layer = spec.platen_layer * 2.0 * r;
+    let mut platen_grains = [Vec::new(), Vec::new()];
+    if layer > 0.0 {
+        let p = &mut sample.particles;
+        for i in 0..p.len() {
+            let (z, ri) = (p.position[i].z, p.radius()[i]);
+            if z - ri < bottom + layer {
+                p.set_motion(i, MotionKind::Fixed);
+                platen_grains[0].push(p.tag()[i]);
+            } else if z + ri > top - layer {
+                p.set_motion(i, MotionKind::Prescribed);
+                platen_grains[1].push(p.tag()[i]);
+            }
+        }
+    }
     let mut builder = SimulationBuilder::new(sample.particles, materials, contact)
         .bonds(bonds)
         .bond_pairs(sample.bonds)
@@ -326,6 +449,9 @@ pub fn build(spec: &CompressionSpec, scale: f64) -> Result<(Simulation, SampleRe
         ])
         .environment(env)
         .local_damping(LocalDamping::new(0.2)?)
+        .time_step(TimeStep::Auto {
+            safety: spec.time_step_safety,
+        })
         .skin(0.2 * r);
     if spec.threads > 0 {
         builder = builder.threads(spec.threads);
@@ -334,40 +460,56 @@ pub fn build(spec: &CompressionSpec, scale: f64) -> Result<(Simulation, SampleRe
     if spec.age > 0.0 {
         sim.age_bonds(spec.age)?;
     }
-    Ok((sim, sample.report))
+    Ok(Rig {
+        sim,
+        report: sample.report,
+        platen_grains,
+        height,
+        area: std::f64::consts::PI * 0.25 * spec.sample.diameter * spec.sample.diameter,
+        speed,
+        top0: top,
+    })
 }
 
 /// Runs the test `spec`, calling `observe` after every record (for
-/// progress, snapshots) with the simulation and the record.
+/// progress, snapshots) with the rig and the record.
 pub fn run(
     spec: &CompressionSpec,
-    observe: &mut dyn FnMut(&Simulation, &CompressionRecord) -> Result<(), String>,
+    observe: &mut dyn FnMut(&Rig, &CompressionRecord) -> Result<(), String>,
 ) -> Result<CompressionResult, CompressionError> {
     let scale = time_scale_for(spec);
-    let (mut sim, report) = build(spec, scale)?;
-    let height = sim.walls()[1].point().z - sim.walls()[0].point().z;
-    let area = std::f64::consts::PI * 0.25 * spec.sample.diameter * spec.sample.diameter;
-    let speed = scale * spec.strain_rate * height;
-    if let Some(top) = sim.wall_mut(1) {
-        *top = top.with_velocity(DVec3::new(0.0, 0.0, -speed))?;
-    }
-    let bonds0 = sim.bonds().map_or(0, |b| b.len());
-    let total_steps = (spec.final_strain * height / (speed * sim.dt())).ceil() as u64;
-    let records = spec.records.max(1) as u64;
-    let per_record = (total_steps / records).max(1);
+    let mut rig = build(spec, scale)?;
+    let (height, speed) = (rig.height, rig.speed);
+    let bonds0 = rig.sim.bonds().map_or(0, |b| b.len());
+    snow_core::error::check_non_negative("ramp strain", spec.ramp_strain, "1")?;
+    // the ramp: v(t) = v (1 − cos(π t / t_r)) / 2 covers the ramp strain in t_r
+    let ramp_time = 2.0 * spec.ramp_strain.min(0.5 * spec.final_strain) * height / speed;
+    let records = spec.records.max(1);
     let d = 2.0 * spec.sample.grain_radius;
     let sim_rate = scale * spec.strain_rate;
-    let mut out = Vec::with_capacity(records as usize);
+    let mut out = Vec::with_capacity(records);
     let (mut peak, mut max_i, mut warnings) = (0.0f64, 0.0f64, 0usize);
     let started = Instant::now();
-    let mut steps = 0;
-    while steps < total_steps {
-        let n = per_record.min(total_steps - steps);
-        sim.run(n)?;
-        steps += n;
-        let top = sim.wall_force(1).map_or(0.0, |f| f.z);
-        let bottom = sim.wall_force(0).map_or(0.0, |f| f.z);
-        let stress = top / area;
+    let mut full_speed = false;
+    for k in 1..=records {
+        // the record's strain; the time step may shrink as bonds stiffen
+        let target = spec.final_strain * k as f64 / records as f64;
+        while rig.strain() < target * (1.0 - 1e-12) {
+            let t = rig.sim.time();
+            if t < ramp_time {
+                rig.set_platen_speed(speed * 0.5 * (1.0 - (std::f64::consts::PI * t / ramp_time).cos()))?;
+                rig.sim.run(RAMP_UPDATE)?;
+            } else {
+                if !full_speed {
+                    rig.set_platen_speed(speed)?;
+                    full_speed = true;
+                }
+                let left = (target - rig.strain()) * height / (speed * rig.sim.dt());
+                rig.sim.run(left.ceil().max(1.0) as u64)?;
+            }
+        }
+        let [bottom, top] = rig.platen_forces();
+        let stress = top / rig.area;
         peak = peak.max(stress);
         // the test's stress scale is its running peak (the current stress
         // passes through zero in every stress drop)
@@ -376,12 +518,13 @@ pub fn run(
         } else {
             0.0
         };
+        let sim = &rig.sim;
         let e = sim.energies();
         let record = CompressionRecord {
-            strain: speed * sim.time() / height,
+            strain: rig.strain(),
             stress_pa: stress,
             top_force_n: top,
-            bottom_force_n: -bottom,
+            bottom_force_n: bottom,
             broken_bonds: sim.ruptures().len(),
             bonds: sim.bonds().map_or(0, |b| b.len()),
             formed_bonds: sim.bonds_formed(),
@@ -407,7 +550,7 @@ pub fn run(
                 OnInertia::Warn => warnings += 1,
             }
         }
-        observe(&sim, &record).map_err(CompressionError::Observer)?;
+        observe(&rig, &record).map_err(CompressionError::Observer)?;
         out.push(record);
     }
     let summary = summarise(
@@ -415,10 +558,10 @@ pub fn run(
         scale,
         max_i,
         warnings,
-        &report,
+        &rig.report,
         bonds0,
-        steps,
-        sim.dt(),
+        rig.sim.step_count(),
+        rig.sim.dt(),
         started.elapsed().as_secs_f64(),
     );
     Ok(CompressionResult { records: out, summary })
