@@ -73,6 +73,15 @@ pub trait NormalLaw: Send + Sync + Debug {
     /// Largest stiffness the law can reach for a pair of this scale, N/m.
     fn max_stiffness(&self, query: &StiffnessQuery) -> f64;
 
+    /// Sets the history of a contact that begins at `overlap` (m) without
+    /// force, the overlap being permanent: grains that a creeping bond had
+    /// pressed into each other, when the bond breaks. Returns false if the
+    /// law has no permanent overlap (the provided method); the contact then
+    /// starts with the force of its overlap.
+    fn start_history(&self, _overlap: f64, _history: &mut [f64]) -> bool {
+        false
+    }
+
     /// Force of one contact; may update its history slice.
     fn force(&self, geometry: &ContactGeometry, history: &mut [f64], ctx: &StepContext) -> NormalForce;
 
@@ -231,6 +240,16 @@ impl ContactModel {
     /// The tangential law.
     pub fn tangential(&self) -> &dyn TangentialLaw {
         self.tangential.as_ref()
+    }
+
+    /// Writes into `row` (one contact's history, normal then tangential)
+    /// the state of a contact that begins at `overlap` (m) without force
+    /// ([`NormalLaw::start_history`]); the tangential part starts fresh.
+    /// Returns whether the normal law could represent it.
+    pub fn start_history(&self, overlap: f64, row: &mut [f64]) -> bool {
+        row.fill(0.0);
+        let n = self.normal.history_len().min(row.len());
+        self.normal.start_history(overlap, &mut row[..n])
     }
 
     /// History values of the normal law per contact.

@@ -162,3 +162,34 @@ fn walton_braun_friction_follows_its_loading_curve() {
         (after - before) / ds
     );
 }
+
+/// A Walton–Braun contact started at a permanent overlap α₀ carries no
+/// force there, reloads along K₂ and rejoins the K₁ line at
+/// α_max = α₀/(1 − K₁/K₂) (exact to round-off); without a plastic
+/// overlap (K₂ = K₁) it declines.
+#[test]
+fn a_contact_started_at_a_permanent_overlap_carries_no_force_there() {
+    let (k1, k2) = (2e5, 8e5);
+    let law = WaltonBraun::new(k1, k2).expect("valid");
+    let c = ctx(1e-7);
+    let a0 = 3e-5;
+    let mut h = [0.0];
+    assert!(law.start_history(a0, &mut h));
+    let f0 = law.force(&geometry(a0, DVec3::ZERO), &mut h, &c).force;
+    assert_eq!(f0, 0.0);
+    let below = law.force(&geometry(0.5 * a0, DVec3::ZERO), &mut h, &c).force;
+    assert_eq!(below, 0.0);
+    let a_max = a0 / (1.0 - k1 / k2);
+    let mid = 0.5 * (a0 + a_max);
+    let f = law.force(&geometry(mid, DVec3::ZERO), &mut h, &c).force;
+    assert!((f - k2 * (mid - a0)).abs() <= 1e-12 * f, "{f} vs {}", k2 * (mid - a0));
+    let at = law.force(&geometry(a_max, DVec3::ZERO), &mut h, &c).force;
+    assert!((at - k1 * a_max).abs() <= 1e-9 * at);
+    let beyond = law.force(&geometry(2.0 * a_max, DVec3::ZERO), &mut h, &c).force;
+    assert!(
+        (beyond - 2.0 * k1 * a_max).abs() <= 1e-9 * beyond,
+        "loading along K1 again"
+    );
+    let elastic = WaltonBraun::new(k1, k1).expect("valid");
+    assert!(!elastic.start_history(a0, &mut [0.0]));
+}

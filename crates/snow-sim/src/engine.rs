@@ -26,6 +26,15 @@ use snow_core::{
     Wall,
 };
 
+/// What a grain touches.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Partner {
+    /// The grain of this index.
+    Grain(usize),
+    /// The wall of this index.
+    Wall(usize),
+}
+
 /// Candidate pairs per chunk.
 pub const CHUNK: usize = 64;
 
@@ -311,9 +320,27 @@ impl ContactEngine {
     }
 
     /// Makes the grains at dense indices `a` (lower tag) and `b` a contact
-    /// candidate again (after their bond broke), with fresh history.
-    pub(crate) fn add_candidate(&mut self, key: PairKey, a: u32, b: u32, material: u32) {
+    /// candidate again (after their bond broke), with fresh history; if they
+    /// overlap by `overlap` (m) (a creeping bond pressed them together), the
+    /// overlap is permanent where the normal law allows it
+    /// ([`ContactModel::start_history`]).
+    pub(crate) fn add_candidate(
+        &mut self,
+        model: &ContactModel,
+        key: PairKey,
+        [a, b]: [u32; 2],
+        material: u32,
+        overlap: f64,
+    ) {
         self.pairs.push(key, a, b);
+        if overlap > 0.0 {
+            let w = self.layout.width;
+            let k = self.pairs.len() - 1;
+            model.start_history(
+                overlap,
+                &mut self.pairs.history_mut()[k * w..k * w + self.layout.normal + self.layout.tangential],
+            );
+        }
         self.pair_material.push(material);
         self.bonded.push(false);
         if let Some(last) = self.partitions.last_mut() {
@@ -583,5 +610,76 @@ impl ContactEngine {
             }
         }
         stats
+    }
+
+    /// Calls `visit(i, partner, force)` for every touching grain pair and
+    /// grain–wall contact, with the force the contact laws give in the
+    /// current state (on the partner; grain i receives its opposite).
+    /// The laws work on copies of the history, so nothing changes; an
+    /// incremental (tangential) law adds one more step's increment, which
+    /// is all that differs from the last step's forces.
+    pub(crate) fn visit_forces(
+        &self,
+        model: &ContactModel,
+        ctx: &StepContext,
+        particles: &Particles,
+        walls: &[Wall],
+        visit: &mut dyn FnMut(usize, Partner, &PairForce),
+    ) {
+        let bodies = Bodies {
+            position: &particles.position,
+            velocity: &particles.velocity,
+            angular_velocity: &particles.angular_velocity,
+            radius: particles.radius(),
+            inv_mass: particles.inv_mass(),
+        };
+        let layout = self.layout;
+        let chunk_rows = CHUNK * layout.width;
+        let mut scratch = ChunkScratch::default();
+        let (first, second) = (self.pairs.first(), self.pairs.second());
+        for (c, h) in self.pairs.history().chunks(chunk_rows).enumerate() {
+            let base = c * CHUNK;
+            let mut copy = h.to_vec();
+            let n = h.len() / layout.width;
+            process_chunk(
+                model,
+                ctx,
+                layout,
+                n,
+                &mut copy,
+                |k| {
+                    if self.bonded[base + k] {
+                        None
+                    } else {
+                        bodies.pair(first[base + k], second[base + k], self.pair_material[base + k])
+                    }
+                },
+                &mut scratch,
+                |k, pf| visit(first[base + k] as usize, Partner::Grain(second[base + k] as usize), pf),
+            );
+        }
+        let (grains, wall_of) = (self.walls.first(), self.walls.second());
+        for (c, h) in self.walls.history().chunks(chunk_rows).enumerate() {
+            let base = c * CHUNK;
+            let mut copy = h.to_vec();
+            let n = h.len() / layout.width;
+            process_chunk(
+                model,
+                ctx,
+                layout,
+                n,
+                &mut copy,
+                |k| {
+                    let i = grains[base + k] as usize;
+                    ContactGeometry::sphere_wall(
+                        &bodies.get(i),
+                        &walls[wall_of[base + k] as usize],
+                        self.wall_material[base + k],
+                    )
+                },
+                &mut scratch,
+                |k, pf| visit(grains[base + k] as usize, Partner::Wall(wall_of[base + k] as usize), pf),
+            );
+        }
     }
 }

@@ -405,9 +405,12 @@ impl Simulation {
             return;
         };
         let material = self.particles.material();
+        let (x, radius) = (&self.particles.position, self.particles.radius());
         for (key, [a, c]) in b.remove_broken() {
-            let pair = self.materials.pair_index(material[a as usize], material[c as usize]);
-            self.engine.add_candidate(key, a, c, pair);
+            let (i, j) = (a as usize, c as usize);
+            let pair = self.materials.pair_index(material[i], material[j]);
+            let overlap = radius[i] + radius[j] - (x[j] - x[i]).length();
+            self.engine.add_candidate(&self.model, key, [a, c], pair, overlap);
         }
         if let Some(rule) = b.model().formation() {
             let min = rule.min_duration();

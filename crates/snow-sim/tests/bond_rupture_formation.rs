@@ -157,13 +157,15 @@ fn pressed_grains_bond_after_the_formation_time_and_carry_tension() {
 
 /// Two overlapping grains bonded at rest, the free one twisted by a torque
 /// until the bond breaks in shear: from the next step on the pair is a
-/// contact again, and the Walton–Braun law pushes them apart with its
-/// loading force k₁ δ (fresh history; no contact force while the bond held).
+/// contact again (no contact force while the bond held). The overlap at
+/// rupture is permanent: the Walton–Braun law carries no force there, and
+/// pressed 20 % deeper it pushes back along its unloading stiffness,
+/// k₂ (δ − δ₀) (1e-6).
 #[test]
 fn a_broken_bond_hands_its_pair_back_to_the_contact_law() {
     let overlap = 2e-6;
     let (p, materials, tag) = fixed_and(ParticleSpec::new(DVec3::new(2.0 * R - overlap, 0.0, 0.0), R));
-    let k1 = 1.0e5;
+    let k2 = 1.0e5 / 0.25;
     let rupture = MaxStress::new(SIGMA_T, TAU_C).expect("valid");
     let mut sim = SimulationBuilder::new(p, materials, bonded_contact())
         .bonds(BondModel::new(Box::new(BeamBond::ice())).with_rupture(Box::new(rupture)))
@@ -181,19 +183,29 @@ fn a_broken_bond_hands_its_pair_back_to_the_contact_law() {
         assert!(sim.time() < 1e-2, "the bond never broke");
     }
     assert_eq!(sim.ruptures()[0].mode, RuptureMode::Shear);
+    let (x, _, _) = state(&sim, 1);
+    let delta0 = 2.0 * R - x.x;
+    assert!(rel(delta0, overlap) < 0.05, "the grains stayed in place while bonded");
+    sim.clear_loads();
     sim.step().expect("stable");
     assert_eq!(sim.force_stats().grain_contacts, 1);
-    let (x, _, _) = state(&sim, 1);
-    let delta = 2.0 * R - x.x;
     let f = sim.particles().force[idx(&sim, 1)];
-    eprintln!("contact force after rupture {:e} N, k1 delta = {:e} N", f.x, k1 * delta);
     assert!(
-        rel(f.x, k1 * delta) < 1e-6,
-        "contact force {:e} N vs {:e} N",
-        f.x,
-        k1 * delta
+        f.x.abs() < 1e-3 * k2 * delta0,
+        "no force at the permanent overlap: {:e} N",
+        f.x
     );
-    assert!(rel(delta, overlap) < 0.05, "the grains stayed in place while bonded");
+    // press 20 % deeper
+    let i = idx(&sim, 1);
+    sim.particles_mut().position[i].x = 2.0 * R - 1.2 * delta0;
+    sim.refresh();
+    let f = sim.particles().force[idx(&sim, 1)];
+    let want = k2 * 0.2 * delta0;
+    eprintln!(
+        "contact force pressed deeper {:e} N, k2 (delta - delta0) = {want:e} N",
+        f.x
+    );
+    assert!(rel(f.x, want) < 1e-6, "contact force {:e} N vs {want:e} N", f.x);
 }
 
 /// A bond added during the run that is stiffer than the time step allows

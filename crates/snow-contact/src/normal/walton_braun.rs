@@ -123,6 +123,20 @@ impl NormalLaw for WaltonBraun {
         self.k2
     }
 
+    /// A permanent overlap α₀ is the plastic overlap of a maximum overlap
+    /// α_max = α₀ / (1 − K₁/K₂): the contact carries no force at α₀ and
+    /// reloads along K₂. Not possible for K₂ = K₁ (no plastic overlap).
+    fn start_history(&self, overlap: f64, history: &mut [f64]) -> bool {
+        let plastic_share = 1.0 - self.k1 / self.k2;
+        match history.first_mut() {
+            Some(h) if plastic_share > 0.0 && overlap > 0.0 => {
+                *h = overlap / plastic_share;
+                true
+            }
+            _ => false,
+        }
+    }
+
     fn force(&self, g: &ContactGeometry, history: &mut [f64], _ctx: &StepContext) -> NormalForce {
         self.kernel(g.overlap, history)
     }
