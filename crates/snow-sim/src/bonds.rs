@@ -395,6 +395,31 @@ impl BondEngine {
         stats
     }
 
+    /// Calls `visit(i, j, load)` for every bond, with the load its law
+    /// gives in the current state (on copies of the history).
+    pub(crate) fn visit_forces(
+        &self,
+        ctx: &StepContext,
+        p: &Particles,
+        visit: &mut dyn FnMut(usize, usize, &snow_bond::BondForce),
+    ) {
+        let law = self.model.law();
+        let w = self.store.width();
+        let end = |g: usize| BondEnd {
+            position: p.position[g],
+            orientation: p.orientation[g],
+            velocity: p.velocity[g],
+            angular_velocity: p.angular_velocity[g],
+        };
+        let mut history = vec![0.0; w];
+        for (b, (bond, &[i, j])) in self.store.bonds().iter().zip(self.store.ends()).enumerate() {
+            history.copy_from_slice(self.store.history_of(b));
+            let (i, j) = (i as usize, j as usize);
+            let k = BondKinematics { i: end(i), j: end(j) };
+            visit(i, j, &law.force(bond, &k, &mut history, ctx));
+        }
+    }
+
     /// Grows every bond's neck by the sintering law over `duration` (s of
     /// scaled time) at `temperature_k` (K), without load (ageing a sample
     /// at rest). Returns how many necks grew.

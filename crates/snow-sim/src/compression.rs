@@ -287,6 +287,8 @@ pub fn time_scale_for(spec: &CompressionSpec) -> f64 {
 
 /// Steps between updates of the platen speed during the ramp.
 const RAMP_UPDATE: u64 = 8;
+/// Most steps between two looks at the platen force for the running peak.
+const PEAK_EVERY: u64 = 256;
 
 /// Heights of the platens that just touch the lowest and the highest
 /// grain, m.
@@ -505,8 +507,11 @@ pub fn run(
                     full_speed = true;
                 }
                 let left = (target - rig.strain()) * height / (speed * rig.sim.dt());
-                rig.sim.run(left.ceil().max(1.0) as u64)?;
+                rig.sim.run((left.ceil().max(1.0) as u64).min(PEAK_EVERY))?;
             }
+            // the running peak between records too (a brittle sample may
+            // fail and unload between two records)
+            peak = peak.max(rig.platen_forces()[1] / rig.area);
         }
         let [bottom, top] = rig.platen_forces();
         let stress = top / rig.area;

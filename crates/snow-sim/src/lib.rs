@@ -18,6 +18,7 @@ pub mod output;
 pub mod sample;
 pub mod scene;
 mod simulation;
+pub mod stress;
 
 pub use bonds::BondStats;
 pub use builder::{SimulationBuilder, TimeStep};

@@ -3,6 +3,7 @@
 
 use snow_sim::compression::{run, time_scale_for, CompressionError, CompressionSpec, OnInertia, TimeScale};
 use snow_sim::sample::SampleSpec;
+use snow_sim::stress::Slab;
 
 fn small() -> CompressionSpec {
     CompressionSpec {
@@ -110,4 +111,43 @@ fn bad_settings_are_refused() {
         &mut |_, _| Ok(())
     )
     .is_err());
+}
+
+/// In the loading before the peak, the platen stress equals the internal
+/// (Love–Weber) stress of the contacts and bonds in the gauge section
+/// between the frozen layers, within 5 %: the test is quasi-static and the
+/// forces are all accounted for.
+#[test]
+fn platen_stress_is_the_internal_stress() {
+    let spec = CompressionSpec {
+        records: 60,
+        final_strain: 3e-4,
+        ..small()
+    };
+    let mut pairs = Vec::new();
+    let result = run(&spec, &mut |rig, record| {
+        let (bottom, top) = rig.gauge();
+        let slab = Slab {
+            bottom,
+            top,
+            area: rig.area,
+        };
+        let s = rig.sim.love_weber_stress(&slab).map_err(|e| e.to_string())?;
+        pairs.push((record.strain, record.stress_pa, s.z_axis.z));
+        Ok(())
+    })
+    .expect("the test runs");
+    let peak = &result.summary;
+    let mut checked = 0;
+    for &(strain, platen, internal) in &pairs {
+        eprintln!("strain {strain:.5}: platen {platen:.4e} Pa, Love–Weber {internal:.4e} Pa");
+        if strain < peak.strain_at_peak && platen > 0.3 * peak.peak_stress_pa {
+            assert!(
+                (internal - platen).abs() < 0.05 * platen,
+                "strain {strain}: platen {platen:e} Pa against internal {internal:e} Pa"
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 5, "only {checked} records in the loading");
 }
