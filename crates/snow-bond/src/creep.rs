@@ -326,6 +326,21 @@ pub struct BondRelaxation {
     pub equivalent_stress: f64,
 }
 
+/// x^e for x ≥ 0, by multiplication for the exponents of Glen's law
+/// (n − 1 = 2, and 1, 3), by `powf` otherwise.
+#[inline]
+fn power(x: f64, e: f64) -> f64 {
+    if e == 2.0 {
+        x * x
+    } else if e == 1.0 {
+        x
+    } else if e == 3.0 {
+        x * x * x
+    } else {
+        x.powf(e)
+    }
+}
+
 /// The creep of one bond over a step `dt` (s): Maxwell dashpots in series
 /// with the neck's stretch and bending (Young's modulus `youngs`, Pa) and
 /// twist (shear modulus `shear`, Pa), all driven by one equivalent rim
@@ -364,13 +379,14 @@ pub fn relax_bond(
             equivalent_stress: start,
         };
     }
+    let m = n - 1.0;
     let factors = |s: f64| {
-        let p = c * s.powf(n - 1.0);
-        (1.0 / (1.0 + youngs * p), 1.0 / (1.0 + 3.0 * shear * p))
+        let p = c * power(s, m);
+        (1.0 / (1.0 + youngs * p), 1.0 / (1.0 + 3.0 * shear * p), p)
     };
     match scheme {
         CreepScheme::ForwardEuler => {
-            let p = c * start.powf(n - 1.0);
+            let p = c * power(start, m);
             BondRelaxation {
                 normal: 1.0 - youngs * p,
                 twist: 1.0 - 3.0 * shear * p,
@@ -378,37 +394,44 @@ pub fn relax_bond(
             }
         }
         CreepScheme::BackwardEuler => {
-            // h(s) = s² − (f_N σ_N)² − 3 (f_t τ)² rises from −start² at 0 to ≥ 0 at start
-            let h = |s: f64| {
-                let (fn_, ft) = factors(s);
-                s * s - (fn_ * sn).powi(2) - 3.0 * (ft * st).powi(2)
+            // s = start (1 − δ) solves s² = (f_N σ_N)² + 3 (f_t τ)² with
+            // f = 1/(1 + K p), p = c s^(n−1), K_E = E, K_G = 3G. Written in δ
+            // without cancellation: φ(δ) = δ² − 2δ + a g(K_E p) + b g(K_G p),
+            // a = σ_N²/start², b = 3τ²/start², g(x) = x (2 + x)/(1 + x)²;
+            // φ(0) ≥ 0 > φ(1) = −1 and φ falls monotonically: one root.
+            let (a, b_) = ((sn / start).powi(2), 3.0 * (st / start).powi(2));
+            let (ke, kg) = (youngs, 3.0 * shear);
+            let p0 = c * power(start, m);
+            let g = |x: f64| x * (2.0 + x) / ((1.0 + x) * (1.0 + x));
+            let dg = |x: f64| 2.0 / ((1.0 + x) * (1.0 + x) * (1.0 + x));
+            let phi = |d: f64| {
+                let q = 1.0 - d;
+                let p = p0 * power(q, m);
+                let value = d * d - 2.0 * d + a * g(ke * p) + b_ * g(kg * p);
+                let dp = -m * p / q.max(1e-300);
+                let slope = 2.0 * d - 2.0 + (a * dg(ke * p) * ke + b_ * dg(kg * p) * kg) * dp;
+                (value, slope)
             };
-            let (mut lo, mut hi) = (0.0, start);
-            // a start above the root: the stronger mode alone relaxed
-            let mut s = start.min((start / (youngs.min(3.0 * shear) * c)).powf(1.0 / n));
-            if h(s) < 0.0 {
-                s = start;
-            }
+            let (mut lo, mut hi, mut d) = (0.0f64, 1.0f64, 0.0f64);
             for _ in 0..100 {
-                let v = h(s);
+                let (v, slope) = phi(d);
                 if v > 0.0 {
-                    hi = s;
+                    lo = d;
                 } else {
-                    lo = s;
+                    hi = d;
                 }
-                let ds = 1e-7 * s.max(1e-300);
-                let slope = (h(s + ds) - v) / ds;
-                let mut next = s - v / slope;
+                let mut next = d - v / slope;
                 if !(next > lo && next < hi && slope.is_finite()) {
                     next = 0.5 * (lo + hi);
                 }
-                if (next - s).abs() <= 1e-14 * s {
-                    s = next;
+                let done = (next - d).abs() <= 1e-15 + 1e-13 * d;
+                d = next;
+                if done {
                     break;
                 }
-                s = next;
             }
-            let (fn_, ft) = factors(s);
+            let s = start * (1.0 - d);
+            let (fn_, ft, _) = factors(s);
             BondRelaxation {
                 normal: fn_,
                 twist: ft,

@@ -20,6 +20,8 @@ pub struct BondColumns<'a> {
     pub history: &'a mut [f64],
     /// Peak rim stresses of each bond in the last force pass, Pa.
     pub stress: &'a mut [BondStress],
+    /// Scaled time of creep not yet applied to each bond, s.
+    pub pending_creep: &'a mut [f64],
 }
 
 /// The bonds of a scene: keys, the dense indices of both grains, each
@@ -39,6 +41,7 @@ pub struct BondStore {
     origins: Vec<BondOrigin>,
     history: Vec<f64>,
     stress: Vec<BondStress>,
+    pending_creep: Vec<f64>,
     width: usize,
     by_key: Vec<u32>,
     ruptures: Vec<RuptureEvent>,
@@ -117,6 +120,7 @@ impl BondStore {
             bonds: &self.bonds,
             history: &mut self.history,
             stress: &mut self.stress,
+            pending_creep: &mut self.pending_creep,
         }
     }
 
@@ -162,6 +166,7 @@ impl BondStore {
             self.origins.push(origin);
             self.history.extend(std::iter::repeat(0.0).take(self.width));
             self.stress.push(BondStress::default());
+            self.pending_creep.push(0.0);
         }
         // duplicates within `new`: keep the first
         seen.sort_unstable();
@@ -190,6 +195,7 @@ impl BondStore {
         filter(&mut self.bonds, keep, 1);
         filter(&mut self.origins, keep, 1);
         filter(&mut self.stress, keep, 1);
+        filter(&mut self.pending_creep, keep, 1);
         if self.width > 0 {
             filter(&mut self.history, keep, self.width);
         }
@@ -232,6 +238,7 @@ impl BondStore {
         apply(&mut self.bonds, &order);
         apply(&mut self.origins, &order);
         apply(&mut self.stress, &order);
+        apply(&mut self.pending_creep, &order);
         let w = self.width;
         self.history = order
             .iter()

@@ -49,6 +49,8 @@ struct BondScratch {
     grown: Vec<(usize, Bond)>,
     deformation: Box<DeformationBatch>,
     crept: Vec<(usize, Bond)>,
+    /// Bonds of a chunk whose creep is due.
+    due: Vec<usize>,
 }
 
 /// The bonds of a simulation with their laws.
@@ -62,18 +64,18 @@ pub(crate) struct BondEngine {
     slow: SlowClocks,
 }
 
-/// Scaled time accumulated since creep and sintering were last applied.
+/// Scaled time accumulated since sintering was last applied.
 ///
-/// Both are slow against the step: they are applied only once their effect
-/// on the most affected bond has grown to [`SLOW_STEP`] (backward-Euler
-/// creep and exact sintering are stable and accurate for such steps), which
-/// keeps their cost off the steps in which they would change nothing.
+/// Creep and sintering are slow against the step: they are applied only
+/// once their effect has grown to [`SLOW_STEP`] (backward-Euler creep and
+/// exact sintering are stable and accurate for such steps), which keeps
+/// their cost off the steps in which they would change nothing. Creep
+/// keeps a clock per bond (the store's pending creep time), because its
+/// rate varies as σ^(n−1) from bond to bond; sintering one clock for the
+/// thinnest neck.
 #[derive(Debug, Clone, Copy, Default)]
 struct SlowClocks {
-    creep: f64,
     sintering: f64,
-    /// Largest equivalent rim stress of the last pass, Pa.
-    max_equivalent_stress: f64,
     /// Thinnest neck and its grain radius at the last sintering, m.
     thinnest: Option<(f64, f64)>,
 }
@@ -230,28 +232,17 @@ impl BondEngine {
             grown,
             deformation,
             crept,
+            due,
         } = &mut self.scratch;
         grown.clear();
         crept.clear();
-        // creep needs the law's moduli
+        // creep needs the law's moduli; each bond keeps its own clock
         let (temperature, rate_dt) = (ctx.environment.temperature_k(), ctx.rate_dt());
         let slow = &mut self.slow;
-        // creep, when its relaxation of the most stressed bond is worth a step
-        slow.creep += rate_dt;
         let creep = self
             .model
             .creep()
-            .and_then(|(c, scheme)| law.moduli().map(|m| (c, scheme, m)))
-            .filter(|(c, _, (youngs, shear))| {
-                let p = c.uniaxial_coefficient(temperature)
-                    * slow.creep
-                    * slow.max_equivalent_stress.powf(c.exponent() - 1.0);
-                youngs.max(3.0 * shear) * p >= SLOW_STEP || slow.max_equivalent_stress == 0.0
-            });
-        let creep_dt = slow.creep;
-        if creep.is_some() {
-            slow.creep = 0.0;
-        }
+            .and_then(|(c, scheme)| law.moduli().map(|m| (c, scheme, m)));
         // sintering, when the thinnest neck would grow by a relative SLOW_STEP
         slow.sintering += rate_dt;
         let sintering = self.model.sintering().filter(|law| match slow.thinnest {
@@ -271,8 +262,6 @@ impl BondEngine {
             slow.sintering = 0.0;
             slow.thinnest = None;
         }
-        let mut max_equivalent: f64 = 0.0;
-        let creeps = self.model.creep().is_some();
         let velocities = law.uses_velocities();
         let mut history_rest: &mut [f64] = columns.history;
         for (c, (bonds, ends)) in columns.bonds.chunks(BATCH).zip(columns.ends.chunks(BATCH)).enumerate() {
@@ -298,13 +287,35 @@ impl BondEngine {
             law.force_batch(bonds, kinematics, history, ctx, out);
             let base = c * BATCH;
             if let Some((creep_law, scheme, (youngs, shear))) = creep {
-                // backward Euler: the loads of this step are the relaxed ones
-                measure(bonds, kinematics, deformation);
+                // a bond creeps once its relaxation has grown to SLOW_STEP:
+                // E b t σ_eq^(n−1) with t its pending (scaled) time
                 let rate = creep_law.uniaxial_coefficient(temperature);
                 let exponent = creep_law.exponent();
-                for (b, bond) in bonds.iter().enumerate() {
+                let stiffest = youngs.max(3.0 * shear);
+                let pending = &mut columns.pending_creep[base..base + n];
+                due.clear();
+                for (b, (t, bond)) in pending.iter_mut().zip(bonds).enumerate() {
+                    *t += rate_dt;
                     let (normal, shear_stress) = out.load(b).creep_stress(bond.radius());
-                    let f = relax_bond(scheme, normal, shear_stress, youngs, shear, rate, exponent, creep_dt);
+                    let squared = normal * normal + 3.0 * shear_stress * shear_stress;
+                    let power = if exponent == 3.0 {
+                        squared
+                    } else {
+                        squared.powf(0.5 * (exponent - 1.0))
+                    };
+                    if stiffest * rate * *t * power >= SLOW_STEP {
+                        due.push(b);
+                    }
+                }
+                if !due.is_empty() {
+                    // backward Euler: the loads of this step are the relaxed ones
+                    measure(bonds, kinematics, deformation);
+                }
+                for &b in due.iter() {
+                    let bond = &bonds[b];
+                    let (normal, shear_stress) = out.load(b).creep_stress(bond.radius());
+                    let f = relax_bond(scheme, normal, shear_stress, youngs, shear, rate, exponent, pending[b]);
+                    pending[b] = 0.0;
                     if f.normal < 1.0 || f.twist < 1.0 {
                         scale_loads(out, b, &deformation.get(b).axis, f.normal, f.twist);
                         let mut relaxed = *bond;
@@ -316,13 +327,6 @@ impl BondEngine {
             let stress = &mut columns.stress[base..base + n];
             for (b, (s, bond)) in stress.iter_mut().zip(bonds).enumerate() {
                 *s = bond.stress(&out.load(b));
-            }
-            if creeps {
-                // equivalent rim stress √(σ_N² + 3τ²) of the creep law
-                for (b, bond) in bonds.iter().enumerate() {
-                    let (normal, shear) = out.load(b).creep_stress(bond.radius());
-                    max_equivalent = max_equivalent.max(normal * normal + 3.0 * shear * shear);
-                }
             }
             broken.clear();
             rupture.check_batch(bonds, out, stress, broken);
@@ -379,7 +383,6 @@ impl BondEngine {
                 }
             }
         }
-        self.slow.max_equivalent_stress = max_equivalent.sqrt();
         // the rest states move after the pass (a broken bond's is dropped anyway)
         let bonds = self.store.bonds_mut();
         for &(b, relaxed) in crept.iter() {
@@ -404,19 +407,11 @@ impl BondEngine {
         visit: &mut dyn FnMut(usize, usize, &snow_bond::BondForce),
     ) {
         let law = self.model.law();
-        let w = self.store.width();
-        let end = |g: usize| BondEnd {
-            position: p.position[g],
-            orientation: p.orientation[g],
-            velocity: p.velocity[g],
-            angular_velocity: p.angular_velocity[g],
-        };
-        let mut history = vec![0.0; w];
+        let mut history = vec![0.0; self.store.width()];
         for (b, (bond, &[i, j])) in self.store.bonds().iter().zip(self.store.ends()).enumerate() {
             history.copy_from_slice(self.store.history_of(b));
             let (i, j) = (i as usize, j as usize);
-            let k = BondKinematics { i: end(i), j: end(j) };
-            visit(i, j, &law.force(bond, &k, &mut history, ctx));
+            visit(i, j, &law.force(bond, &pair_kinematics(p, i, j), &mut history, ctx));
         }
     }
 
