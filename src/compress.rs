@@ -173,12 +173,17 @@ pub struct CompressArgs {
 pub struct SweepArgs {
     #[command(flatten)]
     settings: Settings,
-    /// Strain rates, 1/s (comma separated).
-    #[arg(long, value_delimiter = ',', default_values_t = vec![4e-2, 4e-3, 4e-6])]
+    /// Strain rates, 1/s (comma separated; default: seven, log-spaced from 1e-6 to 1e-1).
+    #[arg(long, value_delimiter = ',', default_values_t = default_rates())]
     rates: Vec<f64>,
     /// Output folder (one subfolder per rate and the comparison plot).
     #[arg(long, default_value = "results/sweep")]
     out: PathBuf,
+}
+
+/// Seven strain rates log-spaced from 1e-6 to 1e-1 1/s.
+fn default_rates() -> Vec<f64> {
+    (0..7).map(|k| 10f64.powf(-6.0 + 5.0 * k as f64 / 6.0)).collect()
 }
 
 fn points(records: &[CompressionRecord]) -> Vec<(f64, f64)> {
@@ -260,24 +265,150 @@ pub fn compress(args: CompressArgs) -> Result<(), Error> {
     compress_into(&settings, &args.out, "compress").map(|_| ())
 }
 
-/// `snow-dem sweep`.
+/// One row of the sweep table.
+#[derive(serde::Serialize)]
+struct SweepRow {
+    strain_rate: f64,
+    summary: snow_dem::sim::compression::CompressionSummary,
+}
+
+/// `snow-dem sweep`: one test per strain rate, the comparison plots, the
+/// table of measures and the ductile–brittle transition.
 pub fn sweep(args: SweepArgs) -> Result<(), Error> {
+    use snow_dem::sim::compression::{transition, Transition};
+    use snow_dem::sim::output::{write_png, write_svg, Figure};
+    if args.rates.is_empty() || args.rates.iter().any(|r| !(r.is_finite() && *r > 0.0)) {
+        return Err(format!("--rates = {:?}: give positive, finite strain rates", args.rates).into());
+    }
+    let mut rates = args.rates.clone();
+    rates.sort_by(|a, b| a.total_cmp(b));
+    std::fs::create_dir_all(&args.out)?;
     let mut curves = Vec::new();
-    for &rate in &args.rates {
+    let mut rows = Vec::new();
+    for &rate in &rates {
         let settings = Settings {
             strain_rate: rate,
             ..args.settings.clone()
         };
-        let label = format!("{rate:e} 1/s");
-        let result = compress_into(&settings, &args.out.join(format!("rate_{rate:e}")), &label)?;
+        let label = format!("{rate:.1e} 1/s");
+        let result = compress_into(&settings, &args.out.join(format!("rate_{rate:.2e}")), &label)?;
         curves.push((label, points(&result.records)));
+        rows.push(SweepRow {
+            strain_rate: rate,
+            summary: result.summary,
+        });
     }
     let labelled: Vec<(&str, Vec<(f64, f64)>)> = curves.iter().map(|(l, p)| (l.as_str(), p.clone())).collect();
     write_stress_strain_svg(&args.out.join("stress_strain.svg"), &labelled)?;
     write_stress_strain_png(&args.out.join("stress_strain.png"), &labelled)?;
-    println!(
-        "wrote the comparison plot {}",
-        args.out.join("stress_strain.svg").display()
-    );
+    // measures against log10 of the strain rate
+    let against = |f: &dyn Fn(&SweepRow) -> f64| -> Vec<(f64, f64)> {
+        rows.iter().map(|r| (r.strain_rate.log10(), f(r))).collect()
+    };
+    let strength = [
+        ("peak stress", against(&|r| r.summary.peak_stress_pa / 1e3)),
+        ("plateau stress", against(&|r| r.summary.plateau_stress_pa / 1e3)),
+    ];
+    let figure = Figure {
+        title: "strength against strain rate",
+        x_label: "log10 strain rate (1/s)",
+        y_label: "stress (kPa)",
+        markers: true,
+    };
+    write_svg(&args.out.join("strength_vs_rate.svg"), &figure, &strength)?;
+    write_png(&args.out.join("strength_vs_rate.png"), &figure, &strength)?;
+    let brittleness = [
+        (
+            "stress drops deeper than 10 % of the running peak",
+            against(&|r| r.summary.stress_drops as f64),
+        ),
+        (
+            "deepest drop (% of the running peak)",
+            against(&|r| 100.0 * r.summary.deepest_drop),
+        ),
+    ];
+    let figure = Figure {
+        title: "brittleness against strain rate",
+        x_label: "log10 strain rate (1/s)",
+        y_label: "count, percent",
+        markers: true,
+    };
+    write_svg(&args.out.join("brittleness_vs_rate.svg"), &figure, &brittleness)?;
+    write_png(&args.out.join("brittleness_vs_rate.png"), &figure, &brittleness)?;
+    let mut table = CsvSeries::create(
+        &args.out.join("sweep.csv"),
+        &[
+            "strain_rate",
+            "time_scale",
+            "peak_stress_pa",
+            "strain_at_peak",
+            "plateau_stress_pa",
+            "stress_drops",
+            "deepest_drop",
+            "deepest_drop_after_yield",
+            "broken_fraction",
+            "brittle",
+            "max_inertial_number",
+            "wall_time_s",
+        ],
+    )?;
+    for r in &rows {
+        let s = &r.summary;
+        table.row(&[
+            r.strain_rate,
+            s.time_scale,
+            s.peak_stress_pa,
+            s.strain_at_peak,
+            s.plateau_stress_pa,
+            s.stress_drops as f64,
+            s.deepest_drop,
+            s.deepest_drop_after_yield,
+            s.broken_fraction,
+            f64::from(u8::from(s.regime == "brittle")),
+            s.max_inertial_number,
+            s.wall_time_s,
+        ])?;
+    }
+    table.flush()?;
+    let found = transition(&rows.iter().map(|r| (r.strain_rate, &r.summary)).collect::<Vec<_>>());
+    #[derive(serde::Serialize)]
+    struct Sweep<'a> {
+        transition: Transition,
+        runs: &'a [SweepRow],
+    }
+    std::fs::write(
+        args.out.join("sweep.json"),
+        serde_json::to_string_pretty(&Sweep {
+            transition: found,
+            runs: &rows,
+        })?,
+    )?;
+    for r in &rows {
+        println!(
+            "{:9.2e} 1/s: {} ({} drops > 10 %, deepest {:.0} %), peak {:.3e} Pa at {:.4}",
+            r.strain_rate,
+            r.summary.regime,
+            r.summary.stress_drops,
+            100.0 * r.summary.deepest_drop,
+            r.summary.peak_stress_pa,
+            r.summary.strain_at_peak
+        );
+    }
+    match found {
+        Transition::Between {
+            ductile,
+            brittle,
+            estimate,
+        } => println!(
+            "ductile-brittle transition between {ductile:.2e} and {brittle:.2e} 1/s, at about {estimate:.2e} 1/s"
+        ),
+        Transition::BelowSlowest => println!("every rate brittle: the transition lies below {:.2e} 1/s", rates[0]),
+        Transition::AboveFastest => println!(
+            "every rate ductile: the transition lies above {:.2e} 1/s",
+            rates[rates.len() - 1]
+        ),
+        Transition::NotMonotone => println!("brittle and ductile rates interleave: no single transition"),
+    }
+    println!("wrote {}", args.out.display());
     Ok(())
 }

@@ -201,10 +201,19 @@ pub struct CompressionSummary {
     pub strain_at_peak: f64,
     /// Mean stress over the last quarter of the strain range, Pa.
     pub plateau_stress_pa: f64,
-    /// Drops of the stress by more than 10 % of the peak between records.
+    /// Stress drops deeper than [`DROP_DEPTH`] of the running peak (see
+    /// [`stress_drops`]).
     pub stress_drops: usize,
-    /// `"brittle"` (two or more drops, or the stress ends below half the
-    /// peak) or `"ductile"`.
+    /// Deepest stress drop, as a fraction of the running peak before it.
+    pub deepest_drop: f64,
+    /// Deepest stress drop after the stress first came within 5 % of its
+    /// final peak (after yield), as a fraction of the running peak.
+    pub deepest_drop_after_yield: f64,
+    /// Ruptures over the bonds at the start (above 1 when bonds formed
+    /// during the test broke as well).
+    pub broken_fraction: f64,
+    /// `"brittle"` (at least [`BRITTLE_DROPS`] drops deeper than
+    /// [`DROP_DEPTH`] of the running peak) or `"ductile"`.
     pub regime: String,
     /// Time-scaling factor used.
     pub time_scale: f64,
@@ -226,6 +235,116 @@ pub struct CompressionSummary {
     pub wall_time_s: f64,
     /// The sample as generated.
     pub sample: SampleReport,
+}
+
+/// Depth of a counted stress drop, as a fraction of the running peak.
+pub const DROP_DEPTH: f64 = 0.1;
+/// Counted drops that make a test brittle.
+pub const BRITTLE_DROPS: usize = 2;
+
+/// One fall of the axial stress: from a local maximum to the following
+/// minimum.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StressDrop {
+    /// Strain at the maximum.
+    pub strain: f64,
+    /// Stress at the maximum, Pa.
+    pub from_pa: f64,
+    /// Stress at the minimum, Pa.
+    pub to_pa: f64,
+    /// Depth (from − to) over the running peak at the maximum.
+    pub depth: f64,
+}
+
+/// The falls of the stress in `records`, found as the swings of a zigzag
+/// with a reversal threshold of 2 % of the running peak: a fall ends where
+/// the stress has risen again by that much, so noise neither splits a
+/// fall nor counts as one. Only falls deeper than 2 % are listed.
+pub fn stress_drops(records: &[CompressionRecord]) -> Vec<StressDrop> {
+    const REVERSAL: f64 = 0.02;
+    let mut out = Vec::new();
+    let (mut peak, mut high, mut low) = (0.0f64, (0.0, 0.0f64), f64::INFINITY);
+    let mut falling = false;
+    for r in records {
+        let s = r.stress_pa;
+        peak = peak.max(s);
+        let h = REVERSAL * peak;
+        if falling {
+            low = low.min(s);
+            if s > low + h {
+                // the fall from `high` to `low` is over
+                out.push(StressDrop {
+                    strain: high.0,
+                    from_pa: high.1,
+                    to_pa: low,
+                    depth: (high.1 - low) / peak.max(f64::MIN_POSITIVE),
+                });
+                falling = false;
+                high = (r.strain, s);
+            }
+        } else if s >= high.1 {
+            high = (r.strain, s);
+        } else if s < high.1 - h {
+            falling = true;
+            low = s;
+        }
+    }
+    if falling {
+        out.push(StressDrop {
+            strain: high.0,
+            from_pa: high.1,
+            to_pa: low,
+            depth: (high.1 - low) / peak.max(f64::MIN_POSITIVE),
+        });
+    }
+    out.retain(|d| d.depth > REVERSAL);
+    out
+}
+
+/// Where a set of tests at different strain rates changes from ductile
+/// to brittle.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Transition {
+    /// Ductile at and below `ductile`, brittle at and above `brittle`
+    /// (1/s); `estimate` is their geometric mean.
+    Between {
+        /// Fastest ductile rate, 1/s.
+        ductile: f64,
+        /// Slowest brittle rate, 1/s.
+        brittle: f64,
+        /// √(ductile × brittle), 1/s.
+        estimate: f64,
+    },
+    /// Every rate brittle: the transition lies below the slowest.
+    BelowSlowest,
+    /// Every rate ductile: the transition lies above the fastest.
+    AboveFastest,
+    /// Brittle and ductile rates interleave.
+    NotMonotone,
+}
+
+/// The ductile–brittle transition of tests given as (strain rate in 1/s,
+/// summary).
+pub fn transition(runs: &[(f64, &CompressionSummary)]) -> Transition {
+    let mut sorted: Vec<(f64, bool)> = runs.iter().map(|(r, s)| (*r, s.regime == "brittle")).collect();
+    sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let changes = sorted.windows(2).filter(|w| w[0].1 != w[1].1).count();
+    match (sorted.first(), changes) {
+        (None, _) => Transition::NotMonotone,
+        (Some(&(_, true)), 0) => Transition::BelowSlowest,
+        (Some(&(_, false)), 0) => Transition::AboveFastest,
+        (Some(&(_, false)), 1) => {
+            let k = sorted.windows(2).position(|w| w[0].1 != w[1].1).unwrap_or(0);
+            let (ductile, brittle) = (sorted[k].0, sorted[k + 1].0);
+            Transition::Between {
+                ductile,
+                brittle,
+                estimate: (ductile * brittle).sqrt(),
+            }
+        }
+        _ => Transition::NotMonotone,
+    }
 }
 
 /// Why a test stopped.
@@ -602,28 +721,36 @@ fn summarise(
     } else {
         tail.iter().sum::<f64>() / tail.len() as f64
     };
-    let drops = records
-        .windows(2)
-        .filter(|w| w[0].stress_pa - w[1].stress_pa > 0.1 * peak)
-        .count();
-    let end = records.last().map_or(0.0, |r| r.stress_pa);
-    let regime = if drops >= 2 || end < 0.5 * peak {
-        "brittle"
-    } else {
-        "ductile"
-    };
+    let drops = stress_drops(records);
+    let counted = drops.iter().filter(|d| d.depth > DROP_DEPTH).count();
+    let deepest = drops.iter().map(|d| d.depth).fold(0.0, f64::max);
+    // yield: the stress first within 5 % of its peak
+    let yield_strain = records
+        .iter()
+        .find(|r| r.stress_pa >= 0.95 * peak)
+        .map_or(0.0, |r| r.strain);
+    let after_yield = drops
+        .iter()
+        .filter(|d| d.strain >= yield_strain)
+        .map(|d| d.depth)
+        .fold(0.0, f64::max);
+    let broken = records.last().map_or(0, |r| r.broken_bonds);
+    let regime = if counted >= BRITTLE_DROPS { "brittle" } else { "ductile" };
     CompressionSummary {
         peak_stress_pa: peak,
         strain_at_peak: at,
         plateau_stress_pa: plateau,
-        stress_drops: drops,
+        stress_drops: counted,
+        deepest_drop: deepest,
+        deepest_drop_after_yield: after_yield,
+        broken_fraction: broken as f64 / bonds.max(1) as f64,
         regime: regime.into(),
         time_scale: scale,
         max_inertial_number: max_inertial,
         inertia_warnings: warnings,
         grains: report.grains,
         bonds,
-        broken_bonds: records.last().map_or(0, |r| r.broken_bonds),
+        broken_bonds: broken,
         steps,
         dt,
         wall_time_s: wall,

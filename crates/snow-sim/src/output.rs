@@ -168,11 +168,34 @@ pub fn write_bonds_vtk(sim: &Simulation, path: &Path) -> std::io::Result<()> {
     w.flush()
 }
 
-/// One labelled stress–strain curve: (strain, stress in Pa) points.
+/// One labelled curve: (x, y) points.
 pub type Curve<'a> = (&'a str, Vec<(f64, f64)>);
+
+/// What a plot shows: title, axis labels, and whether the points are
+/// joined by lines or drawn as markers joined by lines.
+#[derive(Debug, Clone, Copy)]
+pub struct Figure<'a> {
+    /// Caption.
+    pub title: &'a str,
+    /// Label of the x axis.
+    pub x_label: &'a str,
+    /// Label of the y axis.
+    pub y_label: &'a str,
+    /// Draw a marker at every point.
+    pub markers: bool,
+}
+
+/// The stress–strain figure (stress in kPa).
+const STRESS_STRAIN: Figure<'static> = Figure {
+    title: "unconfined compression",
+    x_label: "axial strain",
+    y_label: "axial stress (kPa)",
+    markers: false,
+};
 
 fn plot<DB: plotters::prelude::DrawingBackend>(
     root: plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    figure: &Figure<'_>,
     curves: &[Curve<'_>],
     text: bool,
 ) -> Result<(), String>
@@ -181,66 +204,68 @@ where
 {
     use plotters::prelude::*;
     root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let x_max = curves
-        .iter()
-        .flat_map(|c| c.1.iter().map(|p| p.0))
-        .fold(0.0, f64::max)
-        .max(1e-12);
-    let y_max = curves
-        .iter()
-        .flat_map(|c| c.1.iter().map(|p| p.1 / 1e3))
-        .fold(0.0, f64::max)
-        .max(1e-12)
-        * 1.1;
+    let points = || curves.iter().flat_map(|c| c.1.iter().copied());
+    let (x_min, x_max) = points().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.0), b.max(p.0)));
+    let (y_min, y_max) = points().fold((0.0f64, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    let x_min = if x_min.is_finite() { x_min } else { 0.0 };
+    let x_max = if x_max > x_min { x_max } else { x_min + 1.0 };
+    let y_max = if y_max > y_min {
+        y_min + 1.1 * (y_max - y_min)
+    } else {
+        y_min + 1.0
+    };
     let colours = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
     let mut builder = ChartBuilder::on(&root);
     builder.margin(20);
     if text {
         builder
-            .caption("unconfined compression", ("sans-serif", 22))
+            .caption(figure.title, ("sans-serif", 22))
             .x_label_area_size(45)
             .y_label_area_size(65);
     }
     let mut chart = builder
-        .build_cartesian_2d(0.0..x_max, 0.0..y_max)
+        .build_cartesian_2d(x_min..x_max, y_min..y_max)
         .map_err(|e| e.to_string())?;
     if text {
         chart
             .configure_mesh()
-            .x_desc("axial strain")
-            .y_desc("axial stress (kPa)")
+            .x_desc(figure.x_label)
+            .y_desc(figure.y_label)
             .draw()
             .map_err(|e| e.to_string())?;
     } else {
         // axes and a grid of tenths, without text
         let grid = BLACK.mix(0.15);
         for k in 0..=10 {
-            let (x, y) = (x_max * k as f64 / 10.0, y_max * k as f64 / 10.0);
+            let x = x_min + (x_max - x_min) * k as f64 / 10.0;
+            let y = y_min + (y_max - y_min) * k as f64 / 10.0;
             let style = if k == 0 {
                 BLACK.stroke_width(2)
             } else {
                 grid.stroke_width(1)
             };
             chart
-                .draw_series(std::iter::once(PathElement::new(vec![(x, 0.0), (x, y_max)], style)))
+                .draw_series(std::iter::once(PathElement::new(vec![(x, y_min), (x, y_max)], style)))
                 .map_err(|e| e.to_string())?;
             chart
-                .draw_series(std::iter::once(PathElement::new(vec![(0.0, y), (x_max, y)], style)))
+                .draw_series(std::iter::once(PathElement::new(vec![(x_min, y), (x_max, y)], style)))
                 .map_err(|e| e.to_string())?;
         }
     }
     for (k, (label, points)) in curves.iter().enumerate() {
         let colour = colours[k % colours.len()];
         let series = chart
-            .draw_series(LineSeries::new(
-                points.iter().map(|p| (p.0, p.1 / 1e3)),
-                colour.stroke_width(2),
-            ))
+            .draw_series(LineSeries::new(points.iter().copied(), colour.stroke_width(2)))
             .map_err(|e| e.to_string())?;
         if text {
             series
                 .label(label.to_string())
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour));
+        }
+        if figure.markers {
+            chart
+                .draw_series(points.iter().map(|&p| Circle::new(p, 4, colour.filled())))
+                .map_err(|e| e.to_string())?;
         }
     }
     if text && curves.len() > 1 {
@@ -254,19 +279,37 @@ where
     root.present().map_err(|e| e.to_string())
 }
 
-/// Writes stress–strain curves as an SVG plot with axes, labels and a
-/// legend.
-pub fn write_stress_strain_svg(path: &Path, curves: &[Curve<'_>]) -> Result<(), String> {
+/// Writes `curves` as an SVG plot with axes, labels and a legend.
+pub fn write_svg(path: &Path, figure: &Figure<'_>, curves: &[Curve<'_>]) -> Result<(), String> {
     use plotters::prelude::*;
     let root = SVGBackend::new(path, (900, 600)).into_drawing_area();
-    plot(root, curves, true)
+    plot(root, figure, curves, true)
 }
 
-/// Writes stress–strain curves as a PNG plot: the curves over axes and a
-/// grid of tenths of the ranges (the labelled version is the SVG, as the
-/// bitmap backend is built without fonts).
-pub fn write_stress_strain_png(path: &Path, curves: &[Curve<'_>]) -> Result<(), String> {
+/// Writes `curves` as a PNG plot: the curves over axes and a grid of
+/// tenths of the ranges (the labelled version is the SVG, as the bitmap
+/// backend is built without fonts).
+pub fn write_png(path: &Path, figure: &Figure<'_>, curves: &[Curve<'_>]) -> Result<(), String> {
     use plotters::prelude::*;
     let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
-    plot(root, curves, false)
+    plot(root, figure, curves, false)
+}
+
+/// Stress–strain curves, (strain, stress in Pa), in kPa.
+fn in_kpa<'a>(curves: &[Curve<'a>]) -> Vec<Curve<'a>> {
+    curves
+        .iter()
+        .map(|(l, p)| (*l, p.iter().map(|&(x, y)| (x, y / 1e3)).collect()))
+        .collect()
+}
+
+/// Writes stress–strain curves ((strain, stress in Pa) points) as an SVG
+/// plot with axes, labels and a legend.
+pub fn write_stress_strain_svg(path: &Path, curves: &[Curve<'_>]) -> Result<(), String> {
+    write_svg(path, &STRESS_STRAIN, &in_kpa(curves))
+}
+
+/// Writes stress–strain curves as a PNG plot (see [`write_png`]).
+pub fn write_stress_strain_png(path: &Path, curves: &[Curve<'_>]) -> Result<(), String> {
+    write_png(path, &STRESS_STRAIN, &in_kpa(curves))
 }

@@ -151,3 +151,118 @@ fn platen_stress_is_the_internal_stress() {
     }
     assert!(checked >= 5, "only {checked} records in the loading");
 }
+
+fn series(stress: &[f64]) -> Vec<snow_sim::compression::CompressionRecord> {
+    stress
+        .iter()
+        .enumerate()
+        .map(|(k, &s)| snow_sim::compression::CompressionRecord {
+            strain: 1e-4 * k as f64,
+            stress_pa: s,
+            ..Default::default()
+        })
+        .collect()
+}
+
+/// The zigzag finds each fall of a saw-tooth once, with its depth over the
+/// running peak; noise of 1 % on a rising curve is no fall at all.
+#[test]
+fn stress_drops_are_the_falls_of_a_zigzag() {
+    use snow_sim::compression::stress_drops;
+    // rise to 100, fall to 40 in two records, rise to 90, fall to 80, rise to 120, fall to 30
+    let saw = series(&[0.0, 50.0, 100.0, 70.0, 40.0, 60.0, 90.0, 80.0, 100.0, 120.0, 30.0]);
+    let drops = stress_drops(&saw);
+    let depths: Vec<f64> = drops.iter().map(|d| d.depth).collect();
+    assert_eq!(drops.len(), 3, "{drops:?}");
+    assert!((depths[0] - 0.6).abs() < 1e-12 && (depths[1] - 0.1).abs() < 1e-12);
+    assert!((depths[2] - 0.75).abs() < 1e-12, "{depths:?}");
+    assert_eq!(drops[0].strain, 2e-4);
+    let noisy: Vec<f64> = (0..200)
+        .map(|k| 1e3 * (1.0 - (-(k as f64) / 20.0).exp()) * (1.0 + 0.01 * if k % 2 == 0 { 1.0 } else { -1.0 }))
+        .collect();
+    let found = stress_drops(&series(&noisy));
+    assert!(found.is_empty(), "{found:?}");
+}
+
+/// The transition lies between the fastest ductile and the slowest
+/// brittle rate; all brittle, all ductile and interleaved sets are told
+/// apart.
+#[test]
+fn the_transition_is_where_the_regime_changes() {
+    use snow_sim::compression::{transition, Transition};
+    let spec = small();
+    let result = run(
+        &CompressionSpec {
+            final_strain: 5e-4,
+            records: 10,
+            ..spec
+        },
+        &mut |_, _| Ok(()),
+    )
+    .expect("the test runs");
+    let mut brittle = result.summary.clone();
+    brittle.regime = "brittle".into();
+    let mut ductile = result.summary;
+    ductile.regime = "ductile".into();
+    let t = transition(&[(1e-2, &brittle), (1e-6, &ductile), (1e-3, &brittle), (1e-5, &ductile)]);
+    match t {
+        Transition::Between {
+            ductile: d,
+            brittle: b,
+            estimate,
+        } => {
+            assert_eq!((d, b), (1e-5, 1e-3));
+            assert!((estimate - 1e-4).abs() < 1e-16);
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(
+        transition(&[(1e-2, &brittle), (1e-6, &brittle)]),
+        Transition::BelowSlowest
+    );
+    assert_eq!(
+        transition(&[(1e-2, &ductile), (1e-6, &ductile)]),
+        Transition::AboveFastest
+    );
+    assert_eq!(
+        transition(&[(1e-2, &brittle), (1e-4, &ductile), (1e-6, &brittle)]),
+        Transition::NotMonotone
+    );
+}
+
+/// Rate dependence on a reduced sample at −2 °C. Fast (4e-2 1/s) the
+/// sample is brittle: at least two stress drops of 20 % or more of the
+/// running peak. Slowly (4e-8 1/s, where Glen creep relaxes a neck at
+/// 1 MPa in about 100 s against the 2500 s it takes to reach a strain of
+/// 1e-4) the necks creep: the peak comes at least five times later in
+/// strain and is higher.
+#[test]
+fn slow_loading_creeps_to_a_later_higher_peak() {
+    use snow_sim::compression::stress_drops;
+    let at = |rate: f64| {
+        run(
+            &CompressionSpec {
+                strain_rate: rate,
+                final_strain: 0.004,
+                records: 80,
+                ..small()
+            },
+            &mut |_, _| Ok(()),
+        )
+        .expect("the test runs")
+    };
+    let fast = at(4e-2);
+    let deep = stress_drops(&fast.records).iter().filter(|d| d.depth >= 0.2).count();
+    assert!(deep >= 2, "{deep} drops of 20 %: {:?}", stress_drops(&fast.records));
+    assert_eq!(fast.summary.regime, "brittle");
+    let slow = at(4e-8);
+    eprintln!(
+        "fast: peak {:.3e} Pa at {:.2e}; slow: peak {:.3e} Pa at {:.2e}",
+        fast.summary.peak_stress_pa,
+        fast.summary.strain_at_peak,
+        slow.summary.peak_stress_pa,
+        slow.summary.strain_at_peak
+    );
+    assert!(slow.summary.strain_at_peak >= 5.0 * fast.summary.strain_at_peak);
+    assert!(slow.summary.peak_stress_pa > fast.summary.peak_stress_pa);
+}
