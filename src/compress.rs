@@ -7,7 +7,8 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Deserialize;
 use snow_dem::sim::compression::{
-    run, time_scale_for, CompressionRecord, CompressionResult, CompressionSpec, OnInertia, TimeScale, RECORD_COLUMNS,
+    run, time_scale_for, CompressionRecord, CompressionResult, CompressionSpec, OnInertia, Sintering, TimeScale,
+    RECORD_COLUMNS,
 };
 use snow_dem::sim::output::{write_bonds_vtk, write_stress_strain_png, write_stress_strain_svg, write_vtk, CsvSeries};
 use snow_dem::sim::sample::SampleSpec;
@@ -63,6 +64,15 @@ pub struct Settings {
     /// Thickness of the grain layers frozen to the platens, in grain diameters (0: plain walls).
     #[arg(long, default_value_t = 1.0)]
     pub platen_layer: f64,
+    /// Enhancement factor on Glen's rate factor A (1: Cuffey & Paterson's ice); for sensitivity studies.
+    #[arg(long, default_value_t = 1.0)]
+    pub creep_enhancement: f64,
+    /// Neck growth: `none`, `free` (Hobbs–Mason sintering) or `pressure` (free and pressure sintering).
+    #[arg(long, default_value = "free")]
+    pub sintering: String,
+    /// Contact time after which touching grains freeze into a bond, s of physical time (0: no new bonds).
+    #[arg(long, default_value_t = 1.0)]
+    pub formation_time: f64,
     /// Seed of the sample.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -122,6 +132,12 @@ impl Settings {
             "warn" => OnInertia::Warn,
             s => return Err(format!("--on-inertia = {s:?}: expected `stop` or `warn`").into()),
         };
+        let sintering = match self.sintering.trim() {
+            "none" => Sintering::None,
+            "free" => Sintering::Free,
+            "pressure" => Sintering::Pressure,
+            s => return Err(format!("--sintering = {s:?}: expected `none`, `free` or `pressure`").into()),
+        };
         // a cylinder with H = 2 D (aspect ratio of the laboratory rigs)
         // holding the grains at the density
         let solid = self.density / snow_dem::core::Material::ICE.density;
@@ -148,6 +164,9 @@ impl Settings {
             bond_strength: self.bond_strength,
             neck_length: self.neck_length,
             platen_layer: self.platen_layer,
+            creep_enhancement: self.creep_enhancement,
+            sintering,
+            formation_time: self.formation_time,
             threads: self.threads,
             records: self.records,
             ..CompressionSpec::default()

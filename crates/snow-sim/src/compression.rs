@@ -40,6 +40,18 @@ pub enum TimeScale {
     Fixed(f64),
 }
 
+/// Which neck growth the bonds have.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Sintering {
+    /// No growth.
+    None,
+    /// Free sintering by vapour transport (Hobbs–Mason).
+    Free,
+    /// Free sintering and pressure sintering of compressed necks by creep.
+    Pressure,
+}
+
 /// What to do when the inertial number exceeds its limit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -80,6 +92,13 @@ pub struct CompressionSpec {
     pub neck_length: f64,
     /// Whether bonds creep (Glen, backward Euler).
     pub creep: bool,
+    /// Enhancement factor on Glen's rate factor A (1: Cuffey & Paterson's
+    /// ice). A sensitivity parameter for the study of the creep rate, not
+    /// a calibration; the summary reports it.
+    pub creep_enhancement: f64,
+    /// Neck growth: none, free sintering (Hobbs–Mason), or free and
+    /// pressure sintering.
+    pub sintering: Sintering,
     /// Contact time after which touching grains freeze into a bond, s of
     /// physical time (0: no new bonds).
     pub formation_time: f64,
@@ -116,6 +135,8 @@ impl Default for CompressionSpec {
             bond_strength: 1.1e6,
             neck_length: 0.0,
             creep: true,
+            creep_enhancement: 1.0,
+            sintering: Sintering::Free,
             formation_time: 1.0,
             platen_layer: 1.0,
             ramp_strain: 2e-4,
@@ -217,6 +238,8 @@ pub struct CompressionSummary {
     pub regime: String,
     /// Time-scaling factor used.
     pub time_scale: f64,
+    /// Enhancement factor on Glen's A used.
+    pub creep_enhancement: f64,
     /// Largest inertial number met.
     pub max_inertial_number: f64,
     /// Records above the inertial limit (with [`OnInertia::Warn`]).
@@ -532,11 +555,26 @@ pub fn build(spec: &CompressionSpec, scale: f64) -> Result<Rig, CompressionError
     } else {
         NeckLength::CentreDistance
     };
+    check_positive("creep enhancement factor", spec.creep_enhancement, "1")?;
+    // Cuffey & Paterson's ice, A enhanced by the factor
+    let ice_creep = GlenCreep::arrhenius(
+        3.0,
+        3.5e-25 * spec.creep_enhancement,
+        snow_bond::creep::ZERO_CELSIUS - 10.0,
+        60.0e3,
+        115.0e3,
+    )?;
     let mut bonds = BondModel::new(Box::new(BeamBond::ice().with_neck_length(neck)?))
-        .with_rupture(Box::new(MaxStress::new(spec.bond_strength, spec.bond_strength)?))
-        .with_sintering(Box::new(snow_bond::HobbsMason::default()));
+        .with_rupture(Box::new(MaxStress::new(spec.bond_strength, spec.bond_strength)?));
+    bonds = match spec.sintering {
+        Sintering::None => bonds,
+        Sintering::Free => bonds.with_sintering(Box::new(snow_bond::HobbsMason::default())),
+        Sintering::Pressure => bonds.with_sintering(Box::new(
+            snow_bond::HobbsMason::default().with_pressure_sintering(ice_creep.clone(), 1.0)?,
+        )),
+    };
     if spec.creep {
-        bonds = bonds.with_creep(Box::new(GlenCreep::cuffey_paterson()), CreepScheme::BackwardEuler);
+        bonds = bonds.with_creep(Box::new(ice_creep), CreepScheme::BackwardEuler);
     }
     if spec.formation_time > 0.0 {
         bonds = bonds.with_formation(Box::new(SustainedContact::new(spec.formation_time, 1e-4, 1.0)?));
@@ -679,6 +717,7 @@ pub fn run(
     }
     let summary = summarise(
         &out,
+        spec,
         scale,
         max_i,
         warnings,
@@ -694,6 +733,7 @@ pub fn run(
 #[allow(clippy::too_many_arguments)]
 fn summarise(
     records: &[CompressionRecord],
+    spec: &CompressionSpec,
     scale: f64,
     max_inertial: f64,
     warnings: usize,
@@ -746,6 +786,7 @@ fn summarise(
         broken_fraction: broken as f64 / bonds.max(1) as f64,
         regime: regime.into(),
         time_scale: scale,
+        creep_enhancement: spec.creep_enhancement,
         max_inertial_number: max_inertial,
         inertia_warnings: warnings,
         grains: report.grains,
