@@ -73,6 +73,9 @@ pub struct Settings {
     /// Contact time after which touching grains freeze into a bond, s of physical time (0: no new bonds).
     #[arg(long, default_value_t = 1.0)]
     pub formation_time: f64,
+    /// Density scaling f >= 1: grain masses times f^2 (time step times f, inertial number times f).
+    #[arg(long, default_value_t = 1.0)]
+    pub density_scaling: f64,
     /// Seed of the sample.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -165,6 +168,7 @@ impl Settings {
             neck_length: self.neck_length,
             platen_layer: self.platen_layer,
             creep_enhancement: self.creep_enhancement,
+            density_scaling: self.density_scaling,
             sintering,
             formation_time: self.formation_time,
             threads: self.threads,

@@ -4,20 +4,26 @@
 //!
 //! Quasi-static acceleration: the run uses a time-scaling factor S (every
 //! rate law runs S times faster, and so does the platen), given or chosen
-//! as the largest S that keeps the inertial number I = S ε̇ d √(ρ_i/p)
+//! as the largest S that keeps the inertial number I = S ε̇ d √(ρ_p/p)
 //! below half its limit at a reference stress (1 kPa by default). The run
 //! computes I throughout, with the running peak of the axial stress as the
 //! stress scale (the current stress passes through zero in every stress
 //! drop of a brittle test), and stops with [`CompressionError::Inertia`] if
 //! it exceeds the limit past the first tenth of the strain, or only counts
 //! the excess when asked to warn.
+//!
+//! Density scaling (optional, [`CompressionSpec::density_scaling`]) makes
+//! the grains f² heavier: the critical step grows by f, and so does the
+//! inertial number at a given S, so the automatic S falls by f. The two
+//! accelerations trade against each other under the inertia limit; both
+//! are reported in the summary.
 
 use std::time::Instant;
 
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 use snow_bond::creep::{CreepScheme, GlenCreep};
-use snow_bond::{BeamBond, BondModel, MaxStress, NeckLength, SustainedContact};
+use snow_bond::{BeamBond, BondModel, MaxStress, NeckLength, RuptureMode, SustainedContact};
 use snow_contact::normal::WaltonBraun;
 use snow_contact::tangential::CoulombSpring;
 use snow_contact::ContactModel;
@@ -114,6 +120,9 @@ pub struct CompressionSpec {
     /// Time step as a fraction of the critical step √(m/k) of the stiffest
     /// single spring (bond or contact), in (0, 1].
     pub time_step_safety: f64,
+    /// Density (mass) scaling f ≥ 1: grain masses × f², so the critical
+    /// step grows by f and the inertial number by f (no gravity here).
+    pub density_scaling: f64,
     /// Records (rows of the stress–strain series).
     pub records: usize,
     /// Worker threads (0: rayon's default).
@@ -141,6 +150,7 @@ impl Default for CompressionSpec {
             platen_layer: 1.0,
             ramp_strain: 2e-4,
             time_step_safety: 0.35,
+            density_scaling: 1.0,
             records: 200,
             threads: 0,
         }
@@ -161,6 +171,8 @@ pub struct CompressionRecord {
     pub bottom_force_n: f64,
     /// Bonds broken so far.
     pub broken_bonds: usize,
+    /// Of those, broken in tension, in shear, and in both at once.
+    pub broken_by_mode: [usize; 3],
     /// Intact bonds.
     pub bonds: usize,
     /// Bonds formed during the test so far.
@@ -178,12 +190,15 @@ pub struct CompressionRecord {
 }
 
 /// The series' column names, in order.
-pub const RECORD_COLUMNS: [&str; 12] = [
+pub const RECORD_COLUMNS: [&str; 15] = [
     "strain",
     "stress_pa",
     "top_force_n",
     "bottom_force_n",
     "broken_bonds",
+    "broken_tension",
+    "broken_shear",
+    "broken_mixed",
     "bonds",
     "formed_bonds",
     "kinetic_j",
@@ -195,13 +210,16 @@ pub const RECORD_COLUMNS: [&str; 12] = [
 
 impl CompressionRecord {
     /// The values in the order of [`RECORD_COLUMNS`].
-    pub fn values(&self) -> [f64; 12] {
+    pub fn values(&self) -> [f64; 15] {
         [
             self.strain,
             self.stress_pa,
             self.top_force_n,
             self.bottom_force_n,
             self.broken_bonds as f64,
+            self.broken_by_mode[0] as f64,
+            self.broken_by_mode[1] as f64,
+            self.broken_by_mode[2] as f64,
             self.bonds as f64,
             self.formed_bonds as f64,
             self.kinetic_j,
@@ -240,6 +258,8 @@ pub struct CompressionSummary {
     pub time_scale: f64,
     /// Enhancement factor on Glen's A used.
     pub creep_enhancement: f64,
+    /// Density scaling factor f used (grain masses × f²).
+    pub density_scaling: f64,
     /// Largest inertial number met.
     pub max_inertial_number: f64,
     /// Records above the inertial limit (with [`OnInertia::Warn`]).
@@ -414,14 +434,20 @@ pub struct CompressionResult {
     pub summary: CompressionSummary,
 }
 
+/// Density of the grains: ice, times f² under density scaling, kg/m³.
+fn grain_density(spec: &CompressionSpec) -> f64 {
+    Material::ICE.density * spec.density_scaling * spec.density_scaling
+}
+
 /// The time-scaling factor for `spec`: the fixed one, or the largest S with
-/// I = S ε̇ d √(ρ_i/p_ref) at half the limit (at least 1).
+/// I = S ε̇ d √(ρ_p/p_ref) at half the limit (at least 1), ρ_p the grain
+/// density (ice, times f² under density scaling).
 pub fn time_scale_for(spec: &CompressionSpec) -> f64 {
     match spec.time_scale {
         TimeScale::Fixed(s) => s,
         TimeScale::Auto => {
             let d = 2.0 * spec.sample.grain_radius;
-            let i_at_one = spec.strain_rate * d * (Material::ICE.density / spec.reference_stress).sqrt();
+            let i_at_one = spec.strain_rate * d * (grain_density(spec) / spec.reference_stress).sqrt();
             (0.5 * spec.inertial_limit / i_at_one).max(1.0)
         }
     }
@@ -538,8 +564,26 @@ pub fn build(spec: &CompressionSpec, scale: f64) -> Result<Rig, CompressionError
         }
         .into());
     }
-    let materials = MaterialTable::single(Material::ICE)?;
-    let mut sample = generate(&spec.sample, &materials)?;
+    snow_core::error::check_half_open(
+        "density scaling",
+        spec.density_scaling,
+        1.0 - 1e-12,
+        1e6,
+        "1",
+        "[1, 1e6]",
+    )?;
+    // density scaling: heavier grains, the same solid fraction
+    let f2 = spec.density_scaling * spec.density_scaling;
+    let materials = MaterialTable::single(Material {
+        density: grain_density(spec),
+        ..Material::ICE
+    })?;
+    let scaled = SampleSpec {
+        density: spec.sample.density * f2,
+        ..spec.sample
+    };
+    let mut sample = generate(&scaled, &materials)?;
+    sample.report.density /= f2;
     let env = Environment::celsius(spec.temperature_celsius, scale)?;
     let r = spec.sample.grain_radius;
     // contact: Walton–Braun, k1 below a bond's axial stiffness, so that the
@@ -676,7 +720,7 @@ pub fn run(
         // the test's stress scale is its running peak (the current stress
         // passes through zero in every stress drop)
         let inertial = if peak > 0.0 {
-            sim_rate * d * (Material::ICE.density / peak).sqrt()
+            sim_rate * d * (grain_density(spec) / peak).sqrt()
         } else {
             0.0
         };
@@ -688,6 +732,14 @@ pub fn run(
             top_force_n: top,
             bottom_force_n: bottom,
             broken_bonds: sim.ruptures().len(),
+            broken_by_mode: sim.ruptures().iter().fold([0; 3], |mut n, e| {
+                n[match e.mode {
+                    RuptureMode::Tension => 0,
+                    RuptureMode::Shear => 1,
+                    RuptureMode::Mixed => 2,
+                }] += 1;
+                n
+            }),
             bonds: sim.bonds().map_or(0, |b| b.len()),
             formed_bonds: sim.bonds_formed(),
             kinetic_j: e.kinetic + e.rotational,
@@ -787,6 +839,7 @@ fn summarise(
         regime: regime.into(),
         time_scale: scale,
         creep_enhancement: spec.creep_enhancement,
+        density_scaling: spec.density_scaling,
         max_inertial_number: max_inertial,
         inertia_warnings: warnings,
         grains: report.grains,

@@ -266,3 +266,35 @@ fn slow_loading_creeps_to_a_later_higher_peak() {
     assert!(slow.summary.strain_at_peak >= 5.0 * fast.summary.strain_at_peak);
     assert!(slow.summary.peak_stress_pa > fast.summary.peak_stress_pa);
 }
+
+/// Density scaling by f = 2 makes the grains four times heavier: the time
+/// step doubles, the automatic time scale halves (the inertial number
+/// grows by f), and the sample keeps its snow density.
+#[test]
+fn density_scaling_trades_time_scale_for_time_step() {
+    use snow_sim::compression::build;
+    let plain = small();
+    let heavy = CompressionSpec {
+        density_scaling: 2.0,
+        ..small()
+    };
+    let (s1, s2) = (time_scale_for(&plain), time_scale_for(&heavy));
+    assert!((s2 / s1 - 0.5).abs() < 1e-12, "{s1} {s2}");
+    let (a, b) = (build(&plain, s1).expect("valid"), build(&heavy, s2).expect("valid"));
+    assert!(
+        (b.sim.dt() / a.sim.dt() - 2.0).abs() < 1e-9,
+        "{} {}",
+        a.sim.dt(),
+        b.sim.dt()
+    );
+    assert!((b.report.density - 408.0).abs() < 4.08, "{}", b.report.density);
+    assert_eq!(a.report.grains, b.report.grains);
+    assert!(build(
+        &CompressionSpec {
+            density_scaling: 0.5,
+            ..small()
+        },
+        1.0
+    )
+    .is_err());
+}
