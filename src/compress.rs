@@ -314,12 +314,23 @@ pub fn sweep(args: SweepArgs) -> Result<(), Error> {
             ..args.settings.clone()
         };
         let label = format!("{rate:.1e} 1/s");
-        let result = compress_into(&settings, &args.out.join(format!("rate_{rate:.2e}")), &label)?;
+        // a rate that fails (too fast for quasi-statics, unstable) is
+        // reported and left out; the others go on
+        let result = match compress_into(&settings, &args.out.join(format!("rate_{rate:.2e}")), &label) {
+            Ok(r) => r,
+            Err(e) => {
+                eprintln!("{label}: left out of the sweep: {e}");
+                continue;
+            }
+        };
         curves.push((label, points(&result.records)));
         rows.push(SweepRow {
             strain_rate: rate,
             summary: result.summary,
         });
+    }
+    if rows.is_empty() {
+        return Err("no rate of the sweep ran to its end".into());
     }
     let labelled: Vec<(&str, Vec<(f64, f64)>)> = curves.iter().map(|(l, p)| (l.as_str(), p.clone())).collect();
     write_stress_strain_svg(&args.out.join("stress_strain.svg"), &labelled)?;
