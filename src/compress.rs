@@ -11,7 +11,7 @@ use snow_dem::sim::compression::{
     RECORD_COLUMNS,
 };
 use snow_dem::sim::output::{write_bonds_vtk, write_stress_strain_png, write_stress_strain_svg, write_vtk, CsvSeries};
-use snow_dem::sim::sample::SampleSpec;
+use snow_dem::sim::sample::{GrainSizes, SampleSpec};
 
 type Error = Box<dyn std::error::Error>;
 
@@ -28,6 +28,9 @@ pub struct Settings {
     /// Bulk density of the snow, kg/m³.
     #[arg(long, default_value_t = 408.0)]
     pub density: f64,
+    /// Grain radii: `mono`, `uniform:S` (radius r (1 ± S)) or `lognormal:SIGMA` (ln r normal, truncated at 2 SIGMA).
+    #[arg(long, default_value = "mono")]
+    pub grain_sizes: String,
     /// Mean bonds per grain N_b.
     #[arg(long, default_value_t = 4.0)]
     pub bonds_per_grain: f64,
@@ -141,10 +144,17 @@ impl Settings {
             "pressure" => Sintering::Pressure,
             s => return Err(format!("--sintering = {s:?}: expected `none`, `free` or `pressure`").into()),
         };
+        let sizes = parse_sizes(&self.grain_sizes)?;
         // a cylinder with H = 2 D (aspect ratio of the laboratory rigs)
         // holding the grains at the density
         let solid = self.density / snow_dem::core::Material::ICE.density;
-        let grain_volume = 4.0 / 3.0 * std::f64::consts::PI * self.grain_radius.powi(3);
+        // mean grain volume: E[(r/r_median)³] of the distribution
+        let cube = match sizes {
+            GrainSizes::Monodisperse => 1.0,
+            GrainSizes::Uniform { spread } => 1.0 + spread * spread,
+            GrainSizes::LogNormal { sigma } => (4.5 * sigma * sigma).exp(),
+        };
+        let grain_volume = cube * 4.0 / 3.0 * std::f64::consts::PI * self.grain_radius.powi(3);
         let volume = self.grains as f64 * grain_volume / solid;
         let diameter = (2.0 * volume / std::f64::consts::PI).cbrt();
         Ok(CompressionSpec {
@@ -153,6 +163,7 @@ impl Settings {
                 height: 2.0 * diameter,
                 density: self.density,
                 grain_radius: self.grain_radius,
+                sizes,
                 bonds_per_grain: self.bonds_per_grain,
                 bond_ratio: self.bond_ratio,
                 seed: self.seed,
@@ -202,6 +213,21 @@ pub struct SweepArgs {
     /// Output folder (one subfolder per rate and the comparison plot).
     #[arg(long, default_value = "results/sweep")]
     out: PathBuf,
+}
+
+/// Reads `mono`, `uniform:S` or `lognormal:SIGMA`.
+fn parse_sizes(text: &str) -> Result<GrainSizes, Error> {
+    let bad = || format!("--grain-sizes = {text:?}: expected `mono`, `uniform:S` or `lognormal:SIGMA`");
+    let (kind, value) = match text.trim().split_once(':') {
+        Some((k, v)) => (k, Some(v.parse::<f64>().map_err(|_| bad())?)),
+        None => (text.trim(), None),
+    };
+    match (kind, value) {
+        ("mono", None) => Ok(GrainSizes::Monodisperse),
+        ("uniform", Some(spread)) => Ok(GrainSizes::Uniform { spread }),
+        ("lognormal", Some(sigma)) => Ok(GrainSizes::LogNormal { sigma }),
+        _ => Err(bad().into()),
+    }
 }
 
 /// Seven strain rates log-spaced from 1e-6 to 1e-1 1/s.

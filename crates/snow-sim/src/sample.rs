@@ -8,13 +8,17 @@
 //! 1. fills the cylinder with the sites of a face-centred cubic lattice
 //!    whose neighbours are 2r (1 + 1 %) apart, jittered by 0.5 % of r, so no
 //!    two grains overlap;
-//! 2. occupies as many randomly chosen sites as the density asks for, keeps
-//!    the largest connected cluster (neighbours closer than 1.05 (r_i + r_j))
-//!    and tops it up with random free sites that touch it;
+//! 2. occupies randomly chosen sites until the grains' volume reaches the
+//!    density, keeps the largest connected cluster (lattice neighbours) and
+//!    tops it up with random free sites that touch it; each grain's radius
+//!    is drawn from the size distribution when its site is taken, capped so
+//!    that it overlaps no grain already placed (so the largest radii of a
+//!    wide distribution are cut, and the report gives the radii reached);
 //! 3. bonds a random spanning tree of the neighbour pairs (every grain is
 //!    held; two bonds per grain on average) and then random further pairs
 //!    until the mean number of bonds per grain reaches the target;
-//! 4. gives each bond the radius r_b = (r_b/r_g) × the smaller grain radius.
+//! 4. gives each bond the radius r_b = (r_b/r_g) × the smaller grain radius
+//!    (between polydisperse grains a bond may span a small gap).
 //!
 //! Everything is drawn from one seeded generator, so a seed gives the same
 //! sample every time. Bonds are made at rest, so the sample is stress-free.
@@ -38,8 +42,10 @@ pub struct SampleSpec {
     pub height: f64,
     /// Bulk density of the snow, kg/m³ (solid fraction = density / ice density).
     pub density: f64,
-    /// Grain radius, m.
+    /// Grain radius (the median of the distribution), m.
     pub grain_radius: f64,
+    /// How grain radii are distributed about `grain_radius`.
+    pub sizes: GrainSizes,
     /// Mean bonds per grain N_b (≥ 2, for a connected sample).
     pub bonds_per_grain: f64,
     /// Bond-to-grain radius ratio r_b/r_g, in (0, 1].
@@ -58,9 +64,69 @@ impl Default for SampleSpec {
             height: 22.86e-3,
             density: 408.0,
             grain_radius: 0.5e-3,
+            sizes: GrainSizes::Monodisperse,
             bonds_per_grain: 4.0,
             bond_ratio: 0.3,
             seed: 1,
+        }
+    }
+}
+
+/// A distribution of grain radii about the median r.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum GrainSizes {
+    /// Every grain of radius r.
+    Monodisperse,
+    /// Radii uniform in [r (1 − spread), r (1 + spread)], spread in [0, 0.5].
+    Uniform {
+        /// Relative half-width.
+        spread: f64,
+    },
+    /// ln radius normal about ln r with deviation σ (in [0, 0.3]),
+    /// truncated at two deviations.
+    LogNormal {
+        /// Deviation of ln r.
+        sigma: f64,
+    },
+}
+
+impl GrainSizes {
+    /// Checks the parameter; the error names the valid range.
+    fn validate(&self) -> Result<(), ParamError> {
+        match *self {
+            GrainSizes::Monodisperse => Ok(()),
+            GrainSizes::Uniform { spread } => {
+                check_half_open("grain-size spread", spread, -1e-300, 0.5, "1", "[0, 0.5]").map(|_| ())
+            }
+            GrainSizes::LogNormal { sigma } => {
+                check_half_open("grain-size deviation sigma", sigma, -1e-300, 0.3, "1", "[0, 0.3]").map(|_| ())
+            }
+        }
+    }
+
+    /// Largest radius over the median.
+    fn max_ratio(&self) -> f64 {
+        match *self {
+            GrainSizes::Monodisperse => 1.0,
+            GrainSizes::Uniform { spread } => 1.0 + spread,
+            GrainSizes::LogNormal { sigma } => (2.0 * sigma).exp(),
+        }
+    }
+
+    /// A radius over the median, drawn from `rng`.
+    fn draw(&self, rng: &mut SplitMix64) -> f64 {
+        match *self {
+            GrainSizes::Monodisperse => 1.0,
+            GrainSizes::Uniform { spread } => 1.0 + spread * (2.0 * rng.next_f64() - 1.0),
+            GrainSizes::LogNormal { sigma } => loop {
+                // Box–Muller, truncated at two deviations
+                let (u, v) = (rng.next_f64().max(1e-300), rng.next_f64());
+                let z = (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos();
+                if z.abs() <= 2.0 {
+                    break (sigma * z).exp();
+                }
+            },
         }
     }
 }
@@ -82,6 +148,8 @@ pub struct SampleReport {
     pub histogram: Vec<usize>,
     /// Bond-to-grain radius ratio.
     pub bond_ratio: f64,
+    /// Smallest, mean and largest grain radius, m.
+    pub radii: [f64; 3],
 }
 
 /// A generated sample: grains, the bonds to make (tags and neck radius, m),
@@ -168,6 +236,7 @@ pub fn generate(spec: &SampleSpec, materials: &MaterialTable) -> Result<Sample, 
     let height = check_positive("sample height", spec.height, "m")?;
     check_positive("snow density", spec.density, "kg/m^3")?;
     check_half_open("bond radius / grain radius", spec.bond_ratio, 0.0, 1.0, "1", "(0, 1]")?;
+    spec.sizes.validate()?;
     let ice = materials
         .materials()
         .first()
@@ -189,11 +258,13 @@ pub fn generate(spec: &SampleSpec, materials: &MaterialTable) -> Result<Sample, 
         )));
     }
     let volume = std::f64::consts::PI * 0.25 * diameter * diameter * height;
-    let grain_volume = 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
-    let target = (solid_fraction * volume / grain_volume).round() as usize;
+    let sphere = |radius: f64| 4.0 / 3.0 * std::f64::consts::PI * radius * radius * radius;
+    let target = solid_fraction * volume;
 
-    // 1. FCC sites inside the cylinder, neighbours 2r(1.01) apart
+    // 1. FCC sites inside the cylinder, neighbours 2r (1.01) apart
     let a = 2.0 * std::f64::consts::SQRT_2 * r * 1.01;
+    // larger grains must stay inside the cylinder too
+    let r_max = r * spec.sizes.max_ratio();
     let basis = [
         DVec3::ZERO,
         DVec3::new(0.5, 0.5, 0.0),
@@ -209,8 +280,8 @@ pub fn generate(spec: &SampleSpec, materials: &MaterialTable) -> Result<Sample, 
         for j in -n_xy..=n_xy {
             for i in -n_xy..=n_xy {
                 for b in &basis {
-                    let x = (DVec3::new(i as f64, j as f64, k as f64) + *b) * a + DVec3::new(0.0, 0.0, r);
-                    let inside = x.x * x.x + x.y * x.y <= (radius - r) * (radius - r) && x.z <= height - r;
+                    let x = (DVec3::new(i as f64, j as f64, k as f64) + *b) * a + DVec3::new(0.0, 0.0, r_max);
+                    let inside = x.x * x.x + x.y * x.y <= (radius - r_max) * (radius - r_max) && x.z <= height - r_max;
                     if inside {
                         let jitter = DVec3::new(rng.next_f64() - 0.5, rng.next_f64() - 0.5, rng.next_f64() - 0.5);
                         sites.push(x + jitter * (0.01 * r));
@@ -218,12 +289,6 @@ pub fn generate(spec: &SampleSpec, materials: &MaterialTable) -> Result<Sample, 
                 }
             }
         }
-    }
-    if target > sites.len() {
-        return Err(ParamError::Inconsistent(format!(
-            "{target} grains do not fit the lattice of {} sites in this cylinder",
-            sites.len()
-        )));
     }
     let reach = 1.05 * 2.0 * r;
     let pairs = neighbour_pairs(&sites, reach);
@@ -236,9 +301,36 @@ pub fn generate(spec: &SampleSpec, materials: &MaterialTable) -> Result<Sample, 
     // 2. random occupation, largest cluster, topped up with touching sites
     let mut order: Vec<u32> = (0..sites.len() as u32).collect();
     shuffle(&mut order, &mut rng);
+    // a grain's radius is drawn when its site is taken and capped so that
+    // it overlaps no grain already placed (0: a free site)
+    let mut radii = vec![0.0f64; sites.len()];
+    let place = |site: usize, radii: &mut Vec<f64>, rng: &mut SplitMix64| -> f64 {
+        let mut x = r * spec.sizes.draw(rng);
+        for &t in &neighbours[site] {
+            let t = t as usize;
+            if radii[t] > 0.0 {
+                x = x.min(((sites[t] - sites[site]).length() - radii[t]) * (1.0 - 1e-9));
+            }
+        }
+        radii[site] = x;
+        sphere(x)
+    };
     let mut used = vec![false; sites.len()];
-    for &s in &order[..target] {
+    let mut filled = 0.0;
+    for &s in &order {
+        if filled >= target {
+            break;
+        }
         used[s as usize] = true;
+        filled += place(s as usize, &mut radii, &mut rng);
+    }
+    if filled < target {
+        return Err(ParamError::Inconsistent(format!(
+            "a solid fraction of {solid_fraction:.4} does not fit the {} lattice sites in this cylinder \
+             (reached {:.4})",
+            sites.len(),
+            filled / volume
+        )));
     }
     let mut comps = Components::new(sites.len());
     for &[i, j] in &pairs {
@@ -262,25 +354,32 @@ pub fn generate(spec: &SampleSpec, materials: &MaterialTable) -> Result<Sample, 
             member[s as usize] = true;
         }
     }
-    let mut count = member.iter().filter(|&&m| m).count();
+    // grains outside the cluster leave
+    for s in 0..sites.len() {
+        if !member[s] {
+            radii[s] = 0.0;
+        }
+    }
+    let mut solid: f64 = (0..sites.len()).filter(|&s| member[s]).map(|s| sphere(radii[s])).sum();
     // top up: random free sites that touch the cluster
     let mut pass = 0;
-    while count < target && pass < 100 {
+    while solid < target && pass < 100 {
         pass += 1;
         for &s in &order {
-            if count == target {
+            if solid >= target {
                 break;
             }
             let s = s as usize;
             if !member[s] && neighbours[s].iter().any(|&t| member[t as usize]) {
                 member[s] = true;
-                count += 1;
+                solid += place(s, &mut radii, &mut rng);
             }
         }
     }
-    if count < target {
+    if solid < target {
         return Err(ParamError::Inconsistent(format!(
-            "could only connect {count} of {target} grains"
+            "could only connect a solid fraction of {:.4} of the {solid_fraction:.4} asked for",
+            solid / volume
         )));
     }
     let chosen: Vec<usize> = (0..sites.len()).filter(|&s| member[s]).collect();
@@ -331,7 +430,7 @@ pub fn generate(spec: &SampleSpec, materials: &MaterialTable) -> Result<Sample, 
     let mut particles = Particles::new();
     let mut tags = Vec::with_capacity(n);
     for &s in &chosen {
-        tags.push(particles.add(ParticleSpec::new(sites[s], r), materials)?);
+        tags.push(particles.add(ParticleSpec::new(sites[s], radii[s]), materials)?);
     }
     let mut per_grain = vec![0usize; n];
     let mut bonds = Vec::with_capacity(nbonds);
@@ -339,14 +438,20 @@ pub fn generate(spec: &SampleSpec, materials: &MaterialTable) -> Result<Sample, 
         if bonded[c] {
             per_grain[i as usize] += 1;
             per_grain[j as usize] += 1;
-            bonds.push((tags[i as usize], tags[j as usize], spec.bond_ratio * r));
+            let smaller = radii[chosen[i as usize]].min(radii[chosen[j as usize]]);
+            bonds.push((tags[i as usize], tags[j as usize], spec.bond_ratio * smaller));
         }
     }
     let mut histogram = vec![0usize; per_grain.iter().copied().max().unwrap_or(0) + 1];
     for &k in &per_grain {
         histogram[k] += 1;
     }
-    let solid = n as f64 * grain_volume / volume;
+    let grain_radii: Vec<f64> = chosen.iter().map(|&s| radii[s]).collect();
+    let solid = grain_radii.iter().map(|&x| sphere(x)).sum::<f64>() / volume;
+    let mean = grain_radii.iter().sum::<f64>() / n as f64;
+    let (smallest, largest) = grain_radii
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
     Ok(Sample {
         particles,
         report: SampleReport {
@@ -357,6 +462,7 @@ pub fn generate(spec: &SampleSpec, materials: &MaterialTable) -> Result<Sample, 
             bonds_per_grain: 2.0 * bonds.len() as f64 / n as f64,
             histogram,
             bond_ratio: spec.bond_ratio,
+            radii: [smallest, mean, largest],
         },
         bonds,
     })

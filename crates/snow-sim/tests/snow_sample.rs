@@ -81,3 +81,54 @@ fn impossible_targets_are_refused_with_their_range() {
     )
     .is_err());
 }
+
+/// A polydisperse sample (radii uniform in r (1 ± 0.2), capped so that no
+/// grain overlaps another): density within 1 %, N_b within 0.1, radii
+/// inside the distribution and spread over at least ±10 %, no two grains
+/// overlapping (the sample is stress-free), each bond as thick as r_b/r_g
+/// times its smaller grain; a spread out of range is refused.
+#[test]
+fn a_polydisperse_sample_reaches_its_targets_without_overlaps() {
+    use snow_sim::sample::GrainSizes;
+    let r = 0.5e-3;
+    let spec = SampleSpec {
+        sizes: GrainSizes::Uniform { spread: 0.2 },
+        ..SampleSpec::default()
+    };
+    let s = generate(&spec, &ice()).expect("a sample");
+    let rep = &s.report;
+    eprintln!(
+        "{} grains, density {:.2}, N_b {:.3}, radii {:?}",
+        rep.grains, rep.density, rep.bonds_per_grain, rep.radii
+    );
+    assert!((rep.density - 408.0).abs() < 0.01 * 408.0, "density {}", rep.density);
+    assert!((rep.bonds_per_grain - 4.0).abs() < 0.1);
+    let [lo, _, hi] = rep.radii;
+    assert!(
+        lo >= 0.8 * r * (1.0 - 1e-12) && hi <= 1.2 * r * (1.0 + 1e-12),
+        "{:?}",
+        rep.radii
+    );
+    assert!(lo < 0.9 * r && hi > 1.1 * r, "the radii spread: {:?}", rep.radii);
+    let p = &s.particles;
+    let (x, radius) = (&p.position, p.radius());
+    for i in 0..p.len() {
+        for j in i + 1..p.len() {
+            let gap = (x[j] - x[i]).length() - radius[i] - radius[j];
+            assert!(gap >= 0.0, "grains {i} and {j} overlap by {:e} m", -gap);
+        }
+    }
+    for &(a, b, rb) in &s.bonds {
+        let (i, j) = (p.index_of(a).expect("grain"), p.index_of(b).expect("grain"));
+        assert!((rb - 0.3 * radius[i].min(radius[j])).abs() < 1e-15);
+    }
+    let e = generate(
+        &SampleSpec {
+            sizes: GrainSizes::Uniform { spread: 0.7 },
+            ..SampleSpec::default()
+        },
+        &ice(),
+    )
+    .expect_err("too wide");
+    assert!(e.to_string().contains("spread"), "{e}");
+}
