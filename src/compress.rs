@@ -7,8 +7,8 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Deserialize;
 use snow_dem::sim::compression::{
-    run, time_scale_for, CompressionRecord, CompressionResult, CompressionSpec, OnInertia, Sintering, TimeScale,
-    RECORD_COLUMNS,
+    record_count, run, time_scale_for, CompressionRecord, CompressionResult, CompressionSpec, OnInertia, Sintering,
+    TimeScale, RECORD_COLUMNS,
 };
 use snow_dem::sim::output::{write_bonds_vtk, write_stress_strain_png, write_stress_strain_svg, write_vtk, CsvSeries};
 use snow_dem::sim::sample::{GrainSizes, SampleSpec};
@@ -85,8 +85,8 @@ pub struct Settings {
     /// Strains at which VTK snapshots are written (comma separated; default: 5 evenly spaced).
     #[arg(long, value_delimiter = ',')]
     pub vtk_strains: Vec<f64>,
-    /// Rows of the stress–strain series.
-    #[arg(long, default_value_t = 200)]
+    /// Rows of the stress–strain series (0: one per 2e-5 of strain, at least 200).
+    #[arg(long, default_value_t = 0)]
     pub records: usize,
     /// Worker threads (0: all cores).
     #[arg(long, default_value_t = 0)]
@@ -256,7 +256,7 @@ fn compress_into(settings: &Settings, out: &Path, label: &str) -> Result<Compres
     } else {
         settings.vtk_strains.clone()
     };
-    let bar = ProgressBar::new(spec.records as u64);
+    let bar = ProgressBar::new(record_count(&spec) as u64);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} records, {elapsed} elapsed, ETA {eta} {msg}")
             .map_err(|e| e.to_string())?,

@@ -123,7 +123,8 @@ pub struct CompressionSpec {
     /// Density (mass) scaling f ≥ 1: grain masses × f², so the critical
     /// step grows by f and the inertial number by f (no gravity here).
     pub density_scaling: f64,
-    /// Records (rows of the stress–strain series).
+    /// Records (rows of the stress–strain series); 0: one per
+    /// [`RECORD_STRAIN`] of strain, at least 200.
     pub records: usize,
     /// Worker threads (0: rayon's default).
     pub threads: usize,
@@ -151,7 +152,7 @@ impl Default for CompressionSpec {
             ramp_strain: 2e-4,
             time_step_safety: 0.35,
             density_scaling: 1.0,
-            records: 200,
+            records: 0,
             threads: 0,
         }
     }
@@ -434,6 +435,15 @@ pub struct CompressionResult {
     pub summary: CompressionSummary,
 }
 
+/// Records a test `spec` writes: as asked, or one per [`RECORD_STRAIN`]
+/// (fine enough for a brittle first peak near 1e-4), at least 200.
+pub fn record_count(spec: &CompressionSpec) -> usize {
+    match spec.records {
+        0 => ((spec.final_strain / RECORD_STRAIN).ceil() as usize).max(200),
+        n => n,
+    }
+}
+
 /// Density of the grains: ice, times f² under density scaling, kg/m³.
 fn grain_density(spec: &CompressionSpec) -> f64 {
     Material::ICE.density * spec.density_scaling * spec.density_scaling
@@ -452,6 +462,9 @@ pub fn time_scale_for(spec: &CompressionSpec) -> f64 {
         }
     }
 }
+
+/// Strain between records when their number is automatic.
+pub const RECORD_STRAIN: f64 = 2e-5;
 
 /// Steps between updates of the platen speed during the ramp.
 const RAMP_UPDATE: u64 = 8;
@@ -687,7 +700,7 @@ pub fn run(
     snow_core::error::check_non_negative("ramp strain", spec.ramp_strain, "1")?;
     // the ramp: v(t) = v (1 − cos(π t / t_r)) / 2 covers the ramp strain in t_r
     let ramp_time = 2.0 * spec.ramp_strain.min(0.5 * spec.final_strain) * height / speed;
-    let records = spec.records.max(1);
+    let records = record_count(spec);
     let d = 2.0 * spec.sample.grain_radius;
     let sim_rate = scale * spec.strain_rate;
     let mut out = Vec::with_capacity(records);
