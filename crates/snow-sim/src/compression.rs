@@ -241,8 +241,9 @@ pub struct CompressionSummary {
     pub strain_at_peak: f64,
     /// Mean stress over the last quarter of the strain range, Pa.
     pub plateau_stress_pa: f64,
-    /// Stress drops deeper than [`DROP_DEPTH`] of the running peak (see
-    /// [`stress_drops`]).
+    /// Fracture drops: stress drops deeper than [`DROP_DEPTH`] of the
+    /// running peak during which at least [`FRACTURE_SHARE`] of the bonds
+    /// broke (see [`stress_drops`]).
     pub stress_drops: usize,
     /// Deepest stress drop, as a fraction of the running peak before it.
     pub deepest_drop: f64,
@@ -252,8 +253,8 @@ pub struct CompressionSummary {
     /// Ruptures over the bonds at the start (above 1 when bonds formed
     /// during the test broke as well).
     pub broken_fraction: f64,
-    /// `"brittle"` (at least [`BRITTLE_DROPS`] drops deeper than
-    /// [`DROP_DEPTH`] of the running peak) or `"ductile"`.
+    /// `"brittle"` (at least [`BRITTLE_DROPS`] fracture drops) or
+    /// `"ductile"`.
     pub regime: String,
     /// Time-scaling factor used.
     pub time_scale: f64,
@@ -285,6 +286,10 @@ pub struct CompressionSummary {
 pub const DROP_DEPTH: f64 = 0.1;
 /// Counted drops that make a test brittle.
 pub const BRITTLE_DROPS: usize = 2;
+/// Share of the initial bonds that must break during a drop for it to be
+/// a fracture (at least one bond): a fall of the stress without ruptures
+/// is relaxation by creep, not brittle failure.
+pub const FRACTURE_SHARE: f64 = 1e-3;
 
 /// One fall of the axial stress: from a local maximum to the following
 /// minimum.
@@ -298,48 +303,52 @@ pub struct StressDrop {
     pub to_pa: f64,
     /// Depth (from − to) over the running peak at the maximum.
     pub depth: f64,
+    /// Bonds that broke during the fall.
+    pub ruptures: usize,
 }
 
-/// The falls of the stress in `records`, found as the swings of a zigzag
+/// The falls of the stress in `records` (with the bonds that broke in
+/// each), found as the swings of a zigzag
 /// with a reversal threshold of 2 % of the running peak: a fall ends where
 /// the stress has risen again by that much, so noise neither splits a
 /// fall nor counts as one. Only falls deeper than 2 % are listed.
 pub fn stress_drops(records: &[CompressionRecord]) -> Vec<StressDrop> {
     const REVERSAL: f64 = 0.02;
     let mut out = Vec::new();
-    let (mut peak, mut high, mut low) = (0.0f64, (0.0, 0.0f64), f64::INFINITY);
+    // (strain, stress, broken bonds) at the last maximum and minimum
+    let (mut peak, mut high, mut low) = (0.0f64, (0.0, 0.0f64, 0usize), (0.0, f64::INFINITY, 0usize));
     let mut falling = false;
+    let drop = |high: (f64, f64, usize), low: (f64, f64, usize), peak: f64| StressDrop {
+        strain: high.0,
+        from_pa: high.1,
+        to_pa: low.1,
+        depth: (high.1 - low.1) / peak.max(f64::MIN_POSITIVE),
+        ruptures: low.2.saturating_sub(high.2),
+    };
     for r in records {
         let s = r.stress_pa;
         peak = peak.max(s);
         let h = REVERSAL * peak;
+        let here = (r.strain, s, r.broken_bonds);
         if falling {
-            low = low.min(s);
-            if s > low + h {
+            if s < low.1 {
+                low = here;
+            }
+            if s > low.1 + h {
                 // the fall from `high` to `low` is over
-                out.push(StressDrop {
-                    strain: high.0,
-                    from_pa: high.1,
-                    to_pa: low,
-                    depth: (high.1 - low) / peak.max(f64::MIN_POSITIVE),
-                });
+                out.push(drop(high, low, peak));
                 falling = false;
-                high = (r.strain, s);
+                high = here;
             }
         } else if s >= high.1 {
-            high = (r.strain, s);
+            high = here;
         } else if s < high.1 - h {
             falling = true;
-            low = s;
+            low = here;
         }
     }
     if falling {
-        out.push(StressDrop {
-            strain: high.0,
-            from_pa: high.1,
-            to_pa: low,
-            depth: (high.1 - low) / peak.max(f64::MIN_POSITIVE),
-        });
+        out.push(drop(high, low, peak));
     }
     out.retain(|d| d.depth > REVERSAL);
     out
@@ -827,7 +836,11 @@ fn summarise(
         tail.iter().sum::<f64>() / tail.len() as f64
     };
     let drops = stress_drops(records);
-    let counted = drops.iter().filter(|d| d.depth > DROP_DEPTH).count();
+    let fractures = (FRACTURE_SHARE * bonds as f64).ceil().max(1.0) as usize;
+    let counted = drops
+        .iter()
+        .filter(|d| d.depth > DROP_DEPTH && d.ruptures >= fractures)
+        .count();
     let deepest = drops.iter().map(|d| d.depth).fold(0.0, f64::max);
     // yield: the stress first within 5 % of its peak
     let yield_strain = records

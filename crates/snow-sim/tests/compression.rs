@@ -165,7 +165,8 @@ fn series(stress: &[f64]) -> Vec<snow_sim::compression::CompressionRecord> {
 }
 
 /// The zigzag finds each fall of a saw-tooth once, with its depth over the
-/// running peak; noise of 1 % on a rising curve is no fall at all.
+/// running peak and the bonds broken during it; noise of 1 % on a rising
+/// curve is no fall at all.
 #[test]
 fn stress_drops_are_the_falls_of_a_zigzag() {
     use snow_sim::compression::stress_drops;
@@ -177,6 +178,13 @@ fn stress_drops_are_the_falls_of_a_zigzag() {
     assert!((depths[0] - 0.6).abs() < 1e-12 && (depths[1] - 0.1).abs() < 1e-12);
     assert!((depths[2] - 0.75).abs() < 1e-12, "{depths:?}");
     assert_eq!(drops[0].strain, 2e-4);
+    // bonds that break during a fall are counted with it
+    let mut cracked = saw.clone();
+    for (k, r) in cracked.iter_mut().enumerate() {
+        r.broken_bonds = if k >= 3 { 5 } else { 0 } + if k >= 10 { 2 } else { 0 };
+    }
+    let ruptures: Vec<usize> = stress_drops(&cracked).iter().map(|d| d.ruptures).collect();
+    assert_eq!(ruptures, [5, 0, 2]);
     let noisy: Vec<f64> = (0..200)
         .map(|k| 1e3 * (1.0 - (-(k as f64) / 20.0).exp()) * (1.0 + 0.01 * if k % 2 == 0 { 1.0 } else { -1.0 }))
         .collect();
