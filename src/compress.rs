@@ -365,36 +365,42 @@ pub fn sweep(args: SweepArgs) -> Result<(), Error> {
     let against = |f: &dyn Fn(&SweepRow) -> f64| -> Vec<(f64, f64)> {
         rows.iter().map(|r| (r.strain_rate.log10(), f(r))).collect()
     };
-    let strength = [
-        ("peak stress", against(&|r| r.summary.peak_stress_pa / 1e3)),
-        ("plateau stress", against(&|r| r.summary.plateau_stress_pa / 1e3)),
-    ];
-    let figure = Figure {
-        title: "strength against strain rate",
-        x_label: "log10 strain rate (1/s)",
-        y_label: "stress (kPa)",
-        markers: true,
+    // a labelled SVG and a bare PNG of measures against log10 ε̇
+    let plot = |name: &str, title: &str, y_label: &str, curves: &[(&str, Vec<(f64, f64)>)]| -> Result<(), Error> {
+        let figure = Figure {
+            title,
+            x_label: "log10 strain rate (1/s)",
+            y_label,
+            markers: true,
+        };
+        write_svg(&args.out.join(format!("{name}.svg")), &figure, curves)?;
+        write_png(&args.out.join(format!("{name}.png")), &figure, curves)?;
+        Ok(())
     };
-    write_svg(&args.out.join("strength_vs_rate.svg"), &figure, &strength)?;
-    write_png(&args.out.join("strength_vs_rate.png"), &figure, &strength)?;
-    let brittleness = [
-        (
-            "stress drops deeper than 10 % of the running peak",
-            against(&|r| r.summary.stress_drops as f64),
-        ),
-        (
-            "deepest drop (% of the running peak)",
-            against(&|r| 100.0 * r.summary.deepest_drop),
-        ),
-    ];
-    let figure = Figure {
-        title: "brittleness against strain rate",
-        x_label: "log10 strain rate (1/s)",
-        y_label: "count, percent",
-        markers: true,
-    };
-    write_svg(&args.out.join("brittleness_vs_rate.svg"), &figure, &brittleness)?;
-    write_png(&args.out.join("brittleness_vs_rate.png"), &figure, &brittleness)?;
+    plot(
+        "strength_vs_rate",
+        "strength against strain rate",
+        "stress (kPa)",
+        &[
+            ("peak stress", against(&|r| r.summary.peak_stress_pa / 1e3)),
+            ("plateau stress", against(&|r| r.summary.plateau_stress_pa / 1e3)),
+        ],
+    )?;
+    plot(
+        "brittleness_vs_rate",
+        "brittleness against strain rate",
+        "count, percent",
+        &[
+            (
+                "fracture drops (deeper than 10 % of the running peak, bonds breaking)",
+                against(&|r| r.summary.stress_drops as f64),
+            ),
+            (
+                "deepest drop (% of the running peak)",
+                against(&|r| 100.0 * r.summary.deepest_drop),
+            ),
+        ],
+    )?;
     let mut table = CsvSeries::create(
         &args.out.join("sweep.csv"),
         &[

@@ -634,52 +634,50 @@ impl ContactEngine {
             inv_mass: particles.inv_mass(),
         };
         let layout = self.layout;
-        let chunk_rows = CHUNK * layout.width;
         let mut scratch = ChunkScratch::default();
+        // the laws over a store's history, chunk by chunk, on copies
+        let mut over = |history: &[f64],
+                        geometry_of: &dyn Fn(usize) -> Option<ContactGeometry>,
+                        sink: &mut dyn FnMut(usize, &PairForce)| {
+            for (c, h) in history.chunks(CHUNK * layout.width).enumerate() {
+                let base = c * CHUNK;
+                let mut copy = h.to_vec();
+                let n = h.len() / layout.width;
+                process_chunk(
+                    model,
+                    ctx,
+                    layout,
+                    n,
+                    &mut copy,
+                    |k| geometry_of(base + k),
+                    &mut scratch,
+                    |k, pf| sink(base + k, pf),
+                );
+            }
+        };
         let (first, second) = (self.pairs.first(), self.pairs.second());
-        for (c, h) in self.pairs.history().chunks(chunk_rows).enumerate() {
-            let base = c * CHUNK;
-            let mut copy = h.to_vec();
-            let n = h.len() / layout.width;
-            process_chunk(
-                model,
-                ctx,
-                layout,
-                n,
-                &mut copy,
-                |k| {
-                    if self.bonded[base + k] {
-                        None
-                    } else {
-                        bodies.pair(first[base + k], second[base + k], self.pair_material[base + k])
-                    }
-                },
-                &mut scratch,
-                |k, pf| visit(first[base + k] as usize, Partner::Grain(second[base + k] as usize), pf),
-            );
-        }
+        over(
+            self.pairs.history(),
+            &|k| {
+                if self.bonded[k] {
+                    None
+                } else {
+                    bodies.pair(first[k], second[k], self.pair_material[k])
+                }
+            },
+            &mut |k, pf| visit(first[k] as usize, Partner::Grain(second[k] as usize), pf),
+        );
         let (grains, wall_of) = (self.walls.first(), self.walls.second());
-        for (c, h) in self.walls.history().chunks(chunk_rows).enumerate() {
-            let base = c * CHUNK;
-            let mut copy = h.to_vec();
-            let n = h.len() / layout.width;
-            process_chunk(
-                model,
-                ctx,
-                layout,
-                n,
-                &mut copy,
-                |k| {
-                    let i = grains[base + k] as usize;
-                    ContactGeometry::sphere_wall(
-                        &bodies.get(i),
-                        &walls[wall_of[base + k] as usize],
-                        self.wall_material[base + k],
-                    )
-                },
-                &mut scratch,
-                |k, pf| visit(grains[base + k] as usize, Partner::Wall(wall_of[base + k] as usize), pf),
-            );
-        }
+        over(
+            self.walls.history(),
+            &|k| {
+                ContactGeometry::sphere_wall(
+                    &bodies.get(grains[k] as usize),
+                    &walls[wall_of[k] as usize],
+                    self.wall_material[k],
+                )
+            },
+            &mut |k, pf| visit(grains[k] as usize, Partner::Wall(wall_of[k] as usize), pf),
+        );
     }
 }
