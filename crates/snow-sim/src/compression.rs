@@ -253,8 +253,8 @@ pub struct CompressionSummary {
     /// Ruptures over the bonds at the start (above 1 when bonds formed
     /// during the test broke as well).
     pub broken_fraction: f64,
-    /// `"brittle"` (at least [`BRITTLE_DROPS`] fracture drops) or
-    /// `"ductile"`.
+    /// `"brittle"` (at least [`BRITTLE_DROPS`] fracture drops, or one
+    /// deeper than [`FAILURE_DEPTH`] of the running peak) or `"ductile"`.
     pub regime: String,
     /// Time-scaling factor used.
     pub time_scale: f64,
@@ -286,6 +286,10 @@ pub struct CompressionSummary {
 pub const DROP_DEPTH: f64 = 0.1;
 /// Counted drops that make a test brittle.
 pub const BRITTLE_DROPS: usize = 2;
+/// Depth of a single fracture drop that makes a test brittle on its own
+/// (a sample that fails through at once), as a fraction of the running
+/// peak.
+pub const FAILURE_DEPTH: f64 = 0.5;
 /// Share of the initial bonds that must break during a drop for it to be
 /// a fracture (at least one bond): a fall of the stress without ruptures
 /// is relaxation by creep, not brittle failure.
@@ -837,10 +841,12 @@ fn summarise(
     };
     let drops = stress_drops(records);
     let fractures = (FRACTURE_SHARE * bonds as f64).ceil().max(1.0) as usize;
-    let counted = drops
+    let fracture: Vec<&StressDrop> = drops
         .iter()
         .filter(|d| d.depth > DROP_DEPTH && d.ruptures >= fractures)
-        .count();
+        .collect();
+    let counted = fracture.len();
+    let failed_through = fracture.iter().any(|d| d.depth > FAILURE_DEPTH);
     let deepest = drops.iter().map(|d| d.depth).fold(0.0, f64::max);
     // yield: the stress first within 5 % of its peak
     let yield_strain = records
@@ -853,7 +859,11 @@ fn summarise(
         .map(|d| d.depth)
         .fold(0.0, f64::max);
     let broken = records.last().map_or(0, |r| r.broken_bonds);
-    let regime = if counted >= BRITTLE_DROPS { "brittle" } else { "ductile" };
+    let regime = if counted >= BRITTLE_DROPS || failed_through {
+        "brittle"
+    } else {
+        "ductile"
+    };
     CompressionSummary {
         peak_stress_pa: peak,
         strain_at_peak: at,
