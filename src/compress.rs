@@ -478,3 +478,64 @@ pub fn sweep(args: SweepArgs) -> Result<(), Error> {
     println!("wrote {}", args.out.display());
     Ok(())
 }
+
+/// Arguments of `snow-dem plot`.
+#[derive(Args, Debug)]
+pub struct PlotArgs {
+    /// A curve: LABEL=PATH of a stress_strain.csv (repeat for more curves).
+    #[arg(long = "curve", required = true)]
+    curves: Vec<String>,
+    /// Plot only up to this strain.
+    #[arg(long)]
+    max_strain: Option<f64>,
+    /// Output SVG file (a PNG is written next to it).
+    #[arg(long)]
+    out: PathBuf,
+}
+
+/// Reads the (strain, stress_pa) columns of a stress–strain CSV.
+fn read_curve(path: &Path, max_strain: f64) -> Result<Vec<(f64, f64)>, Error> {
+    let mut reader = csv::Reader::from_path(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let header = reader
+        .headers()
+        .map_err(|e| format!("{}: {e}", path.display()))?
+        .clone();
+    let column = |name: &str| {
+        header
+            .iter()
+            .position(|h| h == name)
+            .ok_or_else(|| format!("{}: no column `{name}`", path.display()))
+    };
+    let (x, y) = (column("strain")?, column("stress_pa")?);
+    let mut points = vec![(0.0, 0.0)];
+    for (line, row) in reader.records().enumerate() {
+        let row = row.map_err(|e| format!("{}: {e}", path.display()))?;
+        let value = |k: usize| -> Result<f64, Error> {
+            row.get(k)
+                .and_then(|v| v.parse::<f64>().ok())
+                .ok_or_else(|| format!("{}: row {}: not a number in column {k}", path.display(), line + 2).into())
+        };
+        let p = (value(x)?, value(y)?);
+        if p.0 <= max_strain {
+            points.push(p);
+        }
+    }
+    Ok(points)
+}
+
+/// `snow-dem plot`: stress–strain curves of earlier runs in one figure.
+pub fn plot(args: PlotArgs) -> Result<(), Error> {
+    let max = args.max_strain.unwrap_or(f64::INFINITY);
+    let mut curves = Vec::new();
+    for c in &args.curves {
+        let (label, path) = c
+            .split_once('=')
+            .ok_or_else(|| format!("--curve {c:?}: expected LABEL=PATH"))?;
+        curves.push((label.to_string(), read_curve(Path::new(path), max)?));
+    }
+    let labelled: Vec<(&str, Vec<(f64, f64)>)> = curves.iter().map(|(l, p)| (l.as_str(), p.clone())).collect();
+    write_stress_strain_svg(&args.out, &labelled)?;
+    write_stress_strain_png(&args.out.with_extension("png"), &labelled)?;
+    println!("wrote {}", args.out.display());
+    Ok(())
+}

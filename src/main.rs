@@ -3,6 +3,7 @@
 //! `snow-dem compress` runs the unconfined compression experiment on a
 //! snow sample and writes its stress–strain series, plots, VTK snapshots
 //! and summary; `snow-dem sweep` runs it for several strain rates;
+//! `snow-dem plot` draws the curves of earlier runs in one figure;
 //! `snow-dem settle` drops a column of ice grains into a box under gravity
 //! and writes the energy time series and VTK snapshots.
 
@@ -31,6 +32,8 @@ enum Command {
     Sweep(compress::SweepArgs),
     /// Settle a column of ice grains in a box under gravity.
     Settle(SettleArgs),
+    /// Stress–strain curves of earlier runs in one figure.
+    Plot(compress::PlotArgs),
 }
 
 #[derive(Args, Debug)]
@@ -77,6 +80,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
         Command::Compress(args) => compress::compress(args),
         Command::Sweep(args) => compress::sweep(args),
         Command::Settle(args) => settle(args),
+        Command::Plot(args) => compress::plot(args),
     }
 }
 
