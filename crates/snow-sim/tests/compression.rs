@@ -306,3 +306,46 @@ fn density_scaling_trades_time_scale_for_time_step() {
     )
     .is_err());
 }
+
+/// The model's ductile regime on a reduced sample: without new bonds, at
+/// 1e-7 1/s (where creep relaxes the necks faster than the sample reaches
+/// its brittle failure strain; the paper's 4e-6 1/s is still brittle here,
+/// see docs/compression.md), the stress rises with no drop above 5 % of
+/// the running peak after yield and no bond breaks; at 4e-2 1/s the same
+/// sample is brittle. The classifier and the transition agree: ductile at
+/// 1e-7, brittle at 4e-2, the transition between them.
+#[test]
+fn without_new_bonds_slow_loading_is_ductile_and_the_sweep_finds_the_transition() {
+    use snow_sim::compression::{transition, Transition};
+    let at = |rate: f64| {
+        run(
+            &CompressionSpec {
+                strain_rate: rate,
+                final_strain: 0.004,
+                formation_time: 0.0,
+                ..small()
+            },
+            &mut |_, _| Ok(()),
+        )
+        .expect("the test runs")
+        .summary
+    };
+    let (slow, fast) = (at(1e-7), at(4e-2));
+    eprintln!(
+        "slow: {} peak {:.3e} Pa, deepest drop after yield {:.3}; fast: {} with {} fracture drops",
+        slow.regime, slow.peak_stress_pa, slow.deepest_drop_after_yield, fast.regime, fast.stress_drops
+    );
+    assert!(
+        slow.deepest_drop_after_yield <= 0.05,
+        "{}",
+        slow.deepest_drop_after_yield
+    );
+    assert_eq!(slow.broken_bonds, 0);
+    assert_eq!(slow.regime, "ductile");
+    assert_eq!(fast.regime, "brittle");
+    assert!(fast.stress_drops >= 2);
+    match transition(&[(4e-2, &fast), (1e-7, &slow)]) {
+        Transition::Between { ductile, brittle, .. } => assert_eq!((ductile, brittle), (1e-7, 4e-2)),
+        other => panic!("{other:?}"),
+    }
+}
