@@ -497,6 +497,7 @@ fn platen_heights(p: &snow_core::Particles) -> (f64, f64) {
 
 /// A sample in the test rig: the simulation (walls 0 and 1 are the bottom
 /// and top platens), the grains frozen to each platen, and the geometry.
+#[derive(Debug)]
 pub struct Rig {
     /// The running test.
     pub sim: Simulation,
