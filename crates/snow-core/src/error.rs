@@ -119,6 +119,28 @@ pub fn check_open(
     }
 }
 
+/// Checks that `lo <= value <= hi` (closed interval).
+pub fn check_closed(
+    field: &'static str,
+    value: f64,
+    lo: f64,
+    hi: f64,
+    unit: &'static str,
+    valid: &'static str,
+) -> Result<f64, ParamError> {
+    check_finite(field, value)?;
+    if value >= lo && value <= hi {
+        Ok(value)
+    } else {
+        Err(ParamError::OutOfRange {
+            field,
+            value,
+            unit,
+            valid,
+        })
+    }
+}
+
 /// Checks that `lo < value <= hi` (half-open interval).
 pub fn check_half_open(
     field: &'static str,

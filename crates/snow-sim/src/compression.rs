@@ -457,6 +457,12 @@ pub fn record_count(spec: &CompressionSpec) -> usize {
     }
 }
 
+/// The inertial number I = S ε̇ d √(ρ_p/p) of `spec` at time scale `scale`
+/// and stress `stress` (Pa), d the grain diameter.
+fn inertial_number(spec: &CompressionSpec, scale: f64, stress: f64) -> f64 {
+    scale * spec.strain_rate * 2.0 * spec.sample.grain_radius * (grain_density(spec) / stress).sqrt()
+}
+
 /// Density of the grains: ice, times f² under density scaling, kg/m³.
 fn grain_density(spec: &CompressionSpec) -> f64 {
     Material::ICE.density * spec.density_scaling * spec.density_scaling
@@ -469,8 +475,7 @@ pub fn time_scale_for(spec: &CompressionSpec) -> f64 {
     match spec.time_scale {
         TimeScale::Fixed(s) => s,
         TimeScale::Auto => {
-            let d = 2.0 * spec.sample.grain_radius;
-            let i_at_one = spec.strain_rate * d * (grain_density(spec) / spec.reference_stress).sqrt();
+            let i_at_one = inertial_number(spec, 1.0, spec.reference_stress);
             (0.5 * spec.inertial_limit / i_at_one).max(1.0)
         }
     }
@@ -581,6 +586,7 @@ pub fn build(spec: &CompressionSpec, scale: f64) -> Result<Rig, CompressionError
     check_positive("bond strength", spec.bond_strength, "Pa")?;
     snow_core::error::check_non_negative("sample age", spec.age, "s")?;
     snow_core::error::check_non_negative("bond formation time", spec.formation_time, "s")?;
+    snow_core::error::check_non_negative("ramp strain", spec.ramp_strain, "1")?;
     snow_core::error::check_non_negative("platen layer", spec.platen_layer, "grain diameters")?;
     if 4.0 * spec.platen_layer * spec.sample.grain_radius > 0.5 * spec.sample.height {
         return Err(ParamError::OutOfRange {
@@ -591,14 +597,7 @@ pub fn build(spec: &CompressionSpec, scale: f64) -> Result<Rig, CompressionError
         }
         .into());
     }
-    snow_core::error::check_half_open(
-        "density scaling",
-        spec.density_scaling,
-        1.0 - 1e-12,
-        1e6,
-        "1",
-        "[1, 1e6]",
-    )?;
+    snow_core::error::check_closed("density scaling", spec.density_scaling, 1.0, 1e6, "1", "[1, 1e6]")?;
     // density scaling: heavier grains, the same solid fraction
     let f2 = spec.density_scaling * spec.density_scaling;
     let materials = MaterialTable::single(Material {
@@ -711,12 +710,9 @@ pub fn run(
     let mut rig = build(spec, scale)?;
     let (height, speed) = (rig.height, rig.speed);
     let bonds0 = rig.sim.bonds().map_or(0, |b| b.len());
-    snow_core::error::check_non_negative("ramp strain", spec.ramp_strain, "1")?;
     // the ramp: v(t) = v (1 − cos(π t / t_r)) / 2 covers the ramp strain in t_r
     let ramp_time = 2.0 * spec.ramp_strain.min(0.5 * spec.final_strain) * height / speed;
     let records = record_count(spec);
-    let d = 2.0 * spec.sample.grain_radius;
-    let sim_rate = scale * spec.strain_rate;
     let mut out = Vec::with_capacity(records);
     let (mut peak, mut max_i, mut warnings) = (0.0f64, 0.0f64, 0usize);
     let started = Instant::now();
@@ -747,7 +743,7 @@ pub fn run(
         // the test's stress scale is its running peak (the current stress
         // passes through zero in every stress drop)
         let inertial = if peak > 0.0 {
-            sim_rate * d * (grain_density(spec) / peak).sqrt()
+            inertial_number(spec, scale, peak)
         } else {
             0.0
         };

@@ -27,7 +27,7 @@
 //! sites are.
 
 use glam::DVec3;
-use snow_core::error::{check_half_open, check_positive};
+use snow_core::error::{check_closed, check_half_open, check_positive};
 use snow_core::{MaterialTable, ParamError, ParticleSpec, ParticleTag, Particles};
 
 use crate::scene::SplitMix64;
@@ -97,10 +97,10 @@ impl GrainSizes {
         match *self {
             GrainSizes::Monodisperse => Ok(()),
             GrainSizes::Uniform { spread } => {
-                check_half_open("grain-size spread", spread, -1e-300, 0.5, "1", "[0, 0.5]").map(|_| ())
+                check_closed("grain-size spread", spread, 0.0, 0.5, "1", "[0, 0.5]").map(|_| ())
             }
             GrainSizes::LogNormal { sigma } => {
-                check_half_open("grain-size deviation sigma", sigma, -1e-300, 0.3, "1", "[0, 0.3]").map(|_| ())
+                check_closed("grain-size deviation sigma", sigma, 0.0, 0.3, "1", "[0, 0.3]").map(|_| ())
             }
         }
     }
