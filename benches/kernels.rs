@@ -4,7 +4,7 @@
 //! virtual calls and a direct, monomorphic call.
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
-use snow_dem::contact::{ContactGeometry, NormalForce, NormalLaw};
+use snow_dem::contact::{ContactGeometry, GeometryBatch, NormalBatch, NormalForce, NormalLaw, BATCH};
 use snow_dem::core::{NeighbourGrid, StepContext};
 use snow_dem::prelude::*;
 use snow_dem::sim::scene::jittered_lattice;
@@ -69,22 +69,24 @@ fn geometries(n: usize) -> Vec<ContactGeometry> {
 fn dispatch(c: &mut Criterion) {
     let law = WaltonBraun::from_restitution(1.0e5, 0.5).expect("valid");
     let boxed: Box<dyn NormalLaw> = Box::new(law);
-    let g = geometries(64);
+    let g = geometries(BATCH);
+    let batch = GeometryBatch::from_contacts(&g);
     let ctx = StepContext::new(1e-7, 0.0);
-    let mut out = vec![NormalForce::default(); 64];
+    let mut out = NormalBatch::default();
     c.bench_function("dispatch_batch_dyn_64", |b| {
         b.iter_batched_ref(
-            || vec![0.0; 64],
-            |h| boxed.force_batch(&g, h, &ctx, &mut out),
+            || vec![[0.0; BATCH]; 1],
+            |h| boxed.force_batch(&batch, h, &ctx, &mut out),
             BatchSize::SmallInput,
         )
     });
+    let mut single = vec![NormalForce::default(); BATCH];
     c.bench_function("dispatch_per_contact_dyn_64", |b| {
         b.iter_batched_ref(
-            || vec![0.0; 64],
+            || vec![0.0; BATCH],
             |h| {
                 for (k, gk) in g.iter().enumerate() {
-                    out[k] = boxed.force(gk, &mut h[k..k + 1], &ctx);
+                    single[k] = boxed.force(gk, &mut h[k..k + 1], &ctx);
                 }
             },
             BatchSize::SmallInput,
@@ -92,10 +94,10 @@ fn dispatch(c: &mut Criterion) {
     });
     c.bench_function("dispatch_direct_generic_64", |b| {
         b.iter_batched_ref(
-            || vec![0.0; 64],
+            || vec![0.0; BATCH],
             |h| {
                 for (k, gk) in g.iter().enumerate() {
-                    out[k] = NormalLaw::force(&law, gk, &mut h[k..k + 1], &ctx);
+                    single[k] = NormalLaw::force(&law, gk, &mut h[k..k + 1], &ctx);
                 }
             },
             BatchSize::SmallInput,

@@ -51,20 +51,30 @@ impl ContactGeometry {
     /// Kinematics of two spheres, or `None` if they do not overlap.
     #[inline]
     pub fn sphere_sphere(i: &Body, j: &Body, material_pair: u32) -> Option<Self> {
-        let d = j.position - i.position;
         let reach = i.radius + j.radius;
-        let dist2 = d.length_squared();
+        let dist2 = (j.position - i.position).length_squared();
         if dist2 >= reach * reach || dist2 == 0.0 {
             return None;
         }
-        let dist = dist2.sqrt();
+        Some(Self::touching_spheres(i, j, material_pair))
+    }
+
+    /// Kinematics of two spheres known to overlap, at distinct centres
+    /// (what [`ContactGeometry::sphere_sphere`] checks first). Straight-line
+    /// arithmetic, so that a loop over a batch of pairs runs several pairs
+    /// per instruction; the result is meaningless for spheres apart.
+    #[inline(always)]
+    pub fn touching_spheres(i: &Body, j: &Body, material_pair: u32) -> Self {
+        let d = j.position - i.position;
+        let reach = i.radius + j.radius;
+        let dist = d.length();
         let n = d / dist;
         let overlap = reach - dist;
         let lever_i = i.radius - 0.5 * overlap;
         let lever_j = j.radius - 0.5 * overlap;
         let v_rel = j.velocity - i.velocity - (lever_i * i.angular_velocity + lever_j * j.angular_velocity).cross(n);
         let vn = v_rel.dot(n);
-        Some(Self {
+        Self {
             normal: n,
             overlap,
             contact_point: i.position + lever_i * n,
@@ -74,22 +84,34 @@ impl ContactGeometry {
             effective_radius: i.radius * j.radius / reach,
             effective_mass: 1.0 / (i.inv_mass + j.inv_mass),
             material_pair,
-        })
+        }
     }
 
     /// Kinematics of a sphere against a plane wall, or `None` if apart.
     #[inline]
     pub fn sphere_wall(i: &Body, wall: &Wall, material_pair: u32) -> Option<Self> {
-        let gap = wall.distance(i.position);
-        let overlap = i.radius - gap;
-        if overlap <= 0.0 {
+        if !Self::touches_wall(i, wall) {
             return None;
         }
+        Some(Self::touching_wall(i, wall, material_pair))
+    }
+
+    /// True if the sphere overlaps the wall (its gap is below its radius).
+    #[inline(always)]
+    pub fn touches_wall(i: &Body, wall: &Wall) -> bool {
+        wall.distance(i.position) < i.radius
+    }
+
+    /// Kinematics of a sphere known to overlap a wall (what
+    /// [`ContactGeometry::sphere_wall`] checks first).
+    #[inline(always)]
+    pub fn touching_wall(i: &Body, wall: &Wall, material_pair: u32) -> Self {
+        let overlap = i.radius - wall.distance(i.position);
         let n = -wall.normal();
         let lever_i = i.radius - 0.5 * overlap;
         let v_rel = wall.velocity - i.velocity - (lever_i * i.angular_velocity).cross(n);
         let vn = v_rel.dot(n);
-        Some(Self {
+        Self {
             normal: n,
             overlap,
             contact_point: i.position + lever_i * n,
@@ -99,7 +121,7 @@ impl ContactGeometry {
             effective_radius: i.radius,
             effective_mass: 1.0 / i.inv_mass,
             material_pair,
-        })
+        }
     }
 }
 

@@ -5,6 +5,7 @@ use std::fmt::Debug;
 use glam::DVec3;
 use snow_core::{HistoryField, MaterialTable, ParamError, StepContext};
 
+use crate::batch::{for_each_lane, GeometryBatch, Lanes, NormalBatch, PairForceBatch, TangentialBatch};
 use crate::geometry::ContactGeometry;
 
 /// What a normal law returns for one contact.
@@ -85,19 +86,14 @@ pub trait NormalLaw: Send + Sync + Debug {
     /// Force of one contact; may update its history slice.
     fn force(&self, geometry: &ContactGeometry, history: &mut [f64], ctx: &StepContext) -> NormalForce;
 
-    /// Forces of a chunk of contacts: `history` holds `history_len()` values
-    /// per contact, back to back; `out` has one entry per contact.
-    fn force_batch(
-        &self,
-        geometry: &[ContactGeometry],
-        history: &mut [f64],
-        ctx: &StepContext,
-        out: &mut [NormalForce],
-    ) {
-        let w = self.history_len();
-        for (k, (g, o)) in geometry.iter().zip(out.iter_mut()).enumerate() {
-            *o = self.force(g, &mut history[k * w..(k + 1) * w], ctx);
-        }
+    /// Forces of a batch of contacts, contact `k` being lane `k` of every
+    /// array: `history` has one array per history field (`history[f][k]`
+    /// is field f of contact k), `out` receives one result per contact.
+    /// The provided method calls [`NormalLaw::force`] lane by lane.
+    fn force_batch(&self, geometry: &GeometryBatch, history: &mut [Lanes], ctx: &StepContext, out: &mut NormalBatch) {
+        for_each_lane(geometry.len(), history, |k, row| {
+            out.set(k, &self.force(&geometry.get(k), row, ctx));
+        });
     }
 }
 
@@ -137,19 +133,19 @@ pub trait TangentialLaw: Send + Sync + Debug {
         ctx: &StepContext,
     ) -> TangentialForce;
 
-    /// Tangential forces of a chunk of contacts (see [`NormalLaw::force_batch`]).
+    /// Tangential forces of a batch of contacts, with the normal law's
+    /// results of the same batch (see [`NormalLaw::force_batch`]).
     fn force_batch(
         &self,
-        geometry: &[ContactGeometry],
-        normal: &[NormalForce],
-        history: &mut [f64],
+        geometry: &GeometryBatch,
+        normal: &NormalBatch,
+        history: &mut [Lanes],
         ctx: &StepContext,
-        out: &mut [TangentialForce],
+        out: &mut TangentialBatch,
     ) {
-        let w = self.history_len();
-        for (k, ((g, n), o)) in geometry.iter().zip(normal).zip(out.iter_mut()).enumerate() {
-            *o = self.force(g, n, &mut history[k * w..(k + 1) * w], ctx);
-        }
+        for_each_lane(geometry.len(), history, |k, row| {
+            out.set(k, &self.force(&geometry.get(k), &normal.get(k), row, ctx));
+        });
     }
 }
 
@@ -172,13 +168,18 @@ impl TangentialLaw for Frictionless {
 
     fn force_batch(
         &self,
-        _g: &[ContactGeometry],
-        _n: &[NormalForce],
-        _h: &mut [f64],
+        g: &GeometryBatch,
+        _n: &NormalBatch,
+        _h: &mut [Lanes],
         _ctx: &StepContext,
-        out: &mut [TangentialForce],
+        out: &mut TangentialBatch,
     ) {
-        out.fill(TangentialForce::default());
+        let n = g.len();
+        for f in &mut out.force {
+            f[..n].fill(0.0);
+        }
+        out.energy[..n].fill(0.0);
+        out.sliding[..n].fill(false);
     }
 }
 
@@ -199,12 +200,19 @@ impl PairForce {
     /// `τ_i + τ_j + x_i × (−F) + x_j × F = 0` (moment balance) holds.
     #[inline]
     pub fn at_contact(g: &ContactGeometry, normal: f64, tangential: DVec3) -> Self {
-        let force = normal * g.normal + tangential;
-        let m = g.normal.cross(tangential);
+        Self::from_parts(g.normal, g.lever, normal, tangential)
+    }
+
+    /// [`PairForce::at_contact`] from the unit normal and the lever arms
+    /// (m) of the contact.
+    #[inline(always)]
+    pub fn from_parts(unit_normal: DVec3, lever: [f64; 2], normal: f64, tangential: DVec3) -> Self {
+        let force = normal * unit_normal + tangential;
+        let m = unit_normal.cross(tangential);
         PairForce {
             force,
-            torque_first: -g.lever[0] * m,
-            torque_second: -g.lever[1] * m,
+            torque_first: -lever[0] * m,
+            torque_second: -lever[1] * m,
         }
     }
 }
@@ -212,8 +220,8 @@ impl PairForce {
 /// Reusable per-thread buffers for [`ContactModel::evaluate`].
 #[derive(Debug, Clone, Default)]
 pub struct ContactScratch {
-    normal: Vec<NormalForce>,
-    tangential: Vec<TangentialForce>,
+    normal: Box<NormalBatch>,
+    tangential: Box<TangentialBatch>,
 }
 
 /// A contact law composed of one normal and one tangential sub-law.
@@ -280,32 +288,35 @@ impl ContactModel {
         (self.normal.max_stiffness(query), self.tangential.max_stiffness(query))
     }
 
-    /// Forces of a chunk of touching contacts: one virtual call per sub-law.
-    /// `normal_history` and `tangential_history` hold each law's values per
-    /// contact back to back. Writes one [`PairForce`] per contact into `out`
-    /// and returns the elastic energy stored in the chunk, J.
+    /// Forces of a batch of touching contacts: one virtual call per sub-law.
+    /// `normal_history` and `tangential_history` hold each law's history,
+    /// one array per field. Writes the force and torques of each contact
+    /// into `out` and returns the elastic energy stored in the batch, J.
     pub fn evaluate(
         &self,
-        geometry: &[ContactGeometry],
-        normal_history: &mut [f64],
-        tangential_history: &mut [f64],
+        geometry: &GeometryBatch,
+        normal_history: &mut [Lanes],
+        tangential_history: &mut [Lanes],
         ctx: &StepContext,
         scratch: &mut ContactScratch,
-        out: &mut [PairForce],
+        out: &mut PairForceBatch,
     ) -> f64 {
-        let n = geometry.len();
-        scratch.normal.resize(n, NormalForce::default());
-        scratch.tangential.resize(n, TangentialForce::default());
-        let normal = &mut scratch.normal[..n];
-        let tangential = &mut scratch.tangential[..n];
+        let normal = &mut *scratch.normal;
+        let tangential = &mut *scratch.tangential;
         self.normal.force_batch(geometry, normal_history, ctx, normal);
         self.tangential
             .force_batch(geometry, normal, tangential_history, ctx, tangential);
-        let mut energy = 0.0;
-        for (k, o) in out[..n].iter_mut().enumerate() {
-            *o = PairForce::at_contact(&geometry[k], normal[k].force, tangential[k].force);
-            energy += normal[k].energy + tangential[k].energy;
+        let n = geometry.len();
+        for k in 0..n {
+            let f = PairForce::from_parts(
+                geometry.normal_of(k),
+                [geometry.lever[0][k], geometry.lever[1][k]],
+                normal.force[k],
+                DVec3::new(tangential.force[0][k], tangential.force[1][k], tangential.force[2][k]),
+            );
+            out.set(k, &f);
         }
-        energy
+        // a separate loop: an ordered sum would keep the one above scalar
+        (0..n).map(|k| normal.energy[k] + tangential.energy[k]).sum()
     }
 }

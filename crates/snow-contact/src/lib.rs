@@ -17,11 +17,13 @@
 //! Sign conventions: the normal points from the first grain i to the second
 //! j; a law returns the force on j; velocities are of j relative to i.
 
+pub mod batch;
 pub mod geometry;
 pub mod law;
 pub mod normal;
 pub mod tangential;
 
+pub use batch::{GeometryBatch, Lanes, NormalBatch, PairForceBatch, TangentialBatch, BATCH};
 pub use geometry::{Body, ContactGeometry};
 pub use law::{
     ContactModel, ContactScratch, Frictionless, NormalForce, NormalLaw, PairForce, StiffnessQuery, TangentialForce,

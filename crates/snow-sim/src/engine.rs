@@ -20,7 +20,10 @@
 use glam::DVec3;
 use rayon::prelude::*;
 use snow_bond::ContactState;
-use snow_contact::{Body, ContactGeometry, ContactModel, ContactScratch, PairForce};
+use snow_contact::batch::VectorLanes;
+use snow_contact::{
+    Body, ContactGeometry, ContactModel, ContactScratch, GeometryBatch, Lanes, PairForce, PairForceBatch, BATCH,
+};
 use snow_core::{
     KinematicsMut, MaterialTable, MergeReport, MotionKind, NeighbourGrid, PairKey, PairStore, Particles, StepContext,
     Wall,
@@ -35,8 +38,8 @@ pub enum Partner {
     Wall(usize),
 }
 
-/// Candidate pairs per chunk.
-pub const CHUNK: usize = 64;
+/// Candidate pairs per chunk: one batch of the contact laws.
+pub const CHUNK: usize = BATCH;
 
 /// What one force pass found.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -81,13 +84,16 @@ struct ChunkStats {
     worst_local: usize,
 }
 
+/// Reusable buffers of one chunk: the touching candidates, their
+/// kinematics, history and results, one array per component.
 #[derive(Debug, Default)]
 struct ChunkScratch {
-    geometry: Vec<ContactGeometry>,
+    touching: Vec<bool>,
     local: Vec<u32>,
-    normal_history: Vec<f64>,
-    tangential_history: Vec<f64>,
-    out: Vec<PairForce>,
+    geometry: Box<GeometryBatch>,
+    normal_history: Vec<Lanes>,
+    tangential_history: Vec<Lanes>,
+    out: Box<PairForceBatch>,
     contact: ContactScratch,
 }
 
@@ -102,9 +108,17 @@ struct Layout {
     age: Option<usize>,
 }
 
-/// Computes one chunk of `n` candidates whose history rows are `history`.
-/// `geometry_of(k)` gives the kinematics of local candidate k if it touches;
-/// `sink(k, force)` receives the force of each touching candidate in order.
+/// Computes one chunk of `n` candidates whose history rows are `history`,
+/// in three passes:
+///
+/// 1. `touching(flags)` marks the candidates that touch (a few operations
+///    each; the history of the others is cleared);
+/// 2. `fill(local, geometry)` writes the kinematics of the touching
+///    candidates `local` (local indices) into lanes `0..local.len()`, and
+///    their history is gathered one array per field;
+/// 3. the contact model runs on the batch, the history is written back,
+///    and `sink(k, force)` receives the force of each touching candidate
+///    in order.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 fn process_chunk(
@@ -113,7 +127,8 @@ fn process_chunk(
     layout: Layout,
     n: usize,
     history: &mut [f64],
-    geometry_of: impl Fn(usize) -> Option<ContactGeometry>,
+    touching: impl FnOnce(&mut [bool]),
+    fill: impl FnOnce(&[u32], &mut GeometryBatch),
     scratch: &mut ChunkScratch,
     mut sink: impl FnMut(usize, &PairForce),
 ) -> ChunkStats {
@@ -123,78 +138,72 @@ fn process_chunk(
         tangential: wt,
         age,
     } = layout;
-    scratch.geometry.resize(CHUNK, ContactGeometry::default());
+    let n = n.min(CHUNK);
+    // about half the candidates touch, in no order a branch predictor can
+    // follow: the pass is written without branches on `touching`
     scratch.local.resize(CHUNK, 0);
-    scratch.normal_history.resize(CHUNK * wn, 0.0);
-    scratch.tangential_history.resize(CHUNK * wt, 0.0);
+    scratch.touching.resize(CHUNK, false);
+    touching(&mut scratch.touching[..n]);
     let mut m = 0;
-    for k in 0..n {
-        let row = &mut history[k * width..(k + 1) * width];
-        match geometry_of(k) {
-            Some(g) => {
-                scratch.geometry[m] = g;
-                scratch.local[m] = k as u32;
-                // element loops: these rows are a few values long, too short for memcpy
-                for (d, s) in scratch.normal_history[m * wn..(m + 1) * wn].iter_mut().zip(&row[..wn]) {
-                    *d = *s;
-                }
-                for (d, s) in scratch.tangential_history[m * wt..(m + 1) * wt]
-                    .iter_mut()
-                    .zip(&row[wn..wn + wt])
-                {
-                    *d = *s;
-                }
-                if let Some(a) = age {
-                    // waiting times run S times faster under time scaling
-                    row[a] += ctx.rate_dt();
-                }
-                m += 1;
-            }
-            // most candidates stay apart with empty history: test before
-            // writing (a fill of a few values costs a memset call)
-            None => {
-                if row.iter().any(|&h| h != 0.0) {
-                    row.fill(0.0);
-                }
-            }
+    for (k, (row, &t)) in history.chunks_exact_mut(width).zip(&scratch.touching[..n]).enumerate() {
+        scratch.local[m.min(CHUNK - 1)] = k as u32;
+        m += usize::from(t);
+        // the history of a pair apart is zero
+        for h in row.iter_mut() {
+            *h = if t { *h } else { 0.0 };
+        }
+        if let Some(a) = age {
+            // waiting times run S times faster under time scaling
+            row[a] += if t { ctx.rate_dt() } else { 0.0 };
         }
     }
     if m == 0 {
         return ChunkStats::default();
     }
-    scratch.out.resize(CHUNK, PairForce::default());
+    let local = &scratch.local[..m];
+    scratch.normal_history.resize(wn, [0.0; CHUNK]);
+    scratch.tangential_history.resize(wt, [0.0; CHUNK]);
+    for (a, &k) in local.iter().enumerate() {
+        let row = &history[k as usize * width..(k as usize + 1) * width];
+        for (h, v) in scratch.normal_history.iter_mut().zip(&row[..wn]) {
+            h[a] = *v;
+        }
+        for (h, v) in scratch.tangential_history.iter_mut().zip(&row[wn..wn + wt]) {
+            h[a] = *v;
+        }
+    }
+    let geometry = &mut *scratch.geometry;
+    fill(local, geometry);
+    geometry.set_len(m);
     let energy = model.evaluate(
-        &scratch.geometry[..m],
-        &mut scratch.normal_history[..m * wn],
-        &mut scratch.tangential_history[..m * wt],
+        geometry,
+        &mut scratch.normal_history,
+        &mut scratch.tangential_history,
         ctx,
         &mut scratch.contact,
-        &mut scratch.out[..m],
+        &mut scratch.out,
     );
     let mut stats = ChunkStats {
         energy,
         active: m,
         ..ChunkStats::default()
     };
-    for a in 0..m {
-        let k = scratch.local[a] as usize;
+    for (a, &k) in local.iter().enumerate() {
+        let k = k as usize;
         let row = &mut history[k * width..(k + 1) * width];
-        for (d, s) in row[..wn].iter_mut().zip(&scratch.normal_history[a * wn..(a + 1) * wn]) {
-            *d = *s;
+        for (v, h) in row[..wn].iter_mut().zip(&scratch.normal_history) {
+            *v = h[a];
         }
-        for (d, s) in row[wn..wn + wt]
-            .iter_mut()
-            .zip(&scratch.tangential_history[a * wt..(a + 1) * wt])
-        {
-            *d = *s;
+        for (v, h) in row[wn..wn + wt].iter_mut().zip(&scratch.tangential_history) {
+            *v = h[a];
         }
-        let g = &scratch.geometry[a];
         // overlap / R* > worst, without a division per contact
-        if g.overlap > stats.worst_ratio * g.effective_radius {
-            stats.worst_ratio = g.overlap / g.effective_radius;
+        let (overlap, radius) = (geometry.overlap[a], geometry.effective_radius[a]);
+        if overlap > stats.worst_ratio * radius {
+            stats.worst_ratio = overlap / radius;
             stats.worst_local = k;
         }
-        sink(k, &scratch.out[a]);
+        sink(k, &scratch.out.get(a));
     }
     stats
 }
@@ -221,18 +230,142 @@ impl Bodies<'_> {
         }
     }
 
+    /// Sets `touching[k]` for the pairs (`first[k]`, `second[k]`) that
+    /// overlap at distinct centres and are not `bonded[k]`.
+    ///
+    /// Scalar on purpose: as vector code the loads of the grains become
+    /// gathers, which made the whole step 20 % slower on this machine.
     #[inline(always)]
-    fn pair(&self, i: u32, j: u32, material: u32) -> Option<ContactGeometry> {
-        let (i, j) = (i as usize, j as usize);
-        // cheap rejection of the candidates that do not touch
-        let reach = self.radius[i] + self.radius[j];
-        if (self.position[j] - self.position[i]).length_squared() >= reach * reach {
-            return None;
+    fn mark_touching(&self, first: &[u32], second: &[u32], bonded: &[bool], touching: &mut [bool]) {
+        for (((t, &i), &j), &b) in touching.iter_mut().zip(first).zip(second).zip(bonded) {
+            let (i, j) = (i as usize, j as usize);
+            let reach = self.radius[i] + self.radius[j];
+            let dist2 = (self.position[j] - self.position[i]).length_squared();
+            *t = (dist2 < reach * reach) & (dist2 > 0.0) & !b;
         }
-        if self.inv_mass[i] == 0.0 && self.inv_mass[j] == 0.0 {
-            return None;
+    }
+
+    /// Writes the kinematics of the touching pairs `pair(k)` = (i, j,
+    /// material pair) for the local candidates `local` into `geometry`:
+    /// the grains' states are gathered into `lanes`, then the geometry of
+    /// all pairs is computed in one straight loop.
+    #[inline(always)]
+    fn fill_pairs(
+        &self,
+        local: &[u32],
+        pair: impl Fn(usize) -> (u32, u32, u32),
+        lanes: &mut PairLanes,
+        geometry: &mut GeometryBatch,
+    ) {
+        for (a, &k) in local.iter().enumerate().take(CHUNK) {
+            let (i, j, material) = pair(k as usize);
+            lanes.i.set(a, &self.get(i as usize));
+            lanes.j.set(a, &self.get(j as usize));
+            lanes.material[a] = material;
         }
-        ContactGeometry::sphere_sphere(&self.get(i), &self.get(j), material)
+        for a in 0..local.len().min(CHUNK) {
+            let g = ContactGeometry::touching_spheres(&lanes.i.get(a), &lanes.j.get(a), lanes.material[a]);
+            geometry.write(a, &g);
+        }
+    }
+}
+
+impl Bodies<'_> {
+    /// Sets `touching[k]` for the grains `grains[k]` that overlap wall
+    /// `wall_of[k]`.
+    #[inline(always)]
+    fn mark_touching_walls(&self, grains: &[u32], wall_of: &[u32], walls: &[Wall], touching: &mut [bool]) {
+        for ((t, &i), &w) in touching.iter_mut().zip(grains).zip(wall_of) {
+            *t = ContactGeometry::touches_wall(&self.get(i as usize), &walls[w as usize]);
+        }
+    }
+
+    /// Writes the kinematics of the touching grain–wall pairs `pair(k)` =
+    /// (grain, wall, material pair) for the local candidates `local` into
+    /// `geometry` (few contacts: one at a time).
+    #[inline(always)]
+    fn fill_walls(
+        &self,
+        local: &[u32],
+        pair: impl Fn(usize) -> (u32, u32, u32),
+        walls: &[Wall],
+        geometry: &mut GeometryBatch,
+    ) {
+        for (a, &k) in local.iter().enumerate().take(CHUNK) {
+            let (i, w, material) = pair(k as usize);
+            let g = ContactGeometry::touching_wall(&self.get(i as usize), &walls[w as usize], material);
+            geometry.write(a, &g);
+        }
+    }
+}
+
+/// The state of one grain per lane (the fields of [`Body`]).
+#[derive(Debug, Clone)]
+struct BodyLanes {
+    position: VectorLanes,
+    velocity: VectorLanes,
+    angular_velocity: VectorLanes,
+    radius: Lanes,
+    inv_mass: Lanes,
+}
+
+impl Default for BodyLanes {
+    fn default() -> Self {
+        let z = [0.0; CHUNK];
+        Self {
+            position: [z; 3],
+            velocity: [z; 3],
+            angular_velocity: [z; 3],
+            radius: z,
+            inv_mass: z,
+        }
+    }
+}
+
+impl BodyLanes {
+    #[inline(always)]
+    fn set(&mut self, a: usize, b: &Body) {
+        for (lanes, v) in [
+            (&mut self.position, b.position),
+            (&mut self.velocity, b.velocity),
+            (&mut self.angular_velocity, b.angular_velocity),
+        ] {
+            lanes[0][a] = v.x;
+            lanes[1][a] = v.y;
+            lanes[2][a] = v.z;
+        }
+        self.radius[a] = b.radius;
+        self.inv_mass[a] = b.inv_mass;
+    }
+
+    #[inline(always)]
+    fn get(&self, a: usize) -> Body {
+        let v = |l: &VectorLanes| DVec3::new(l[0][a], l[1][a], l[2][a]);
+        Body {
+            position: v(&self.position),
+            velocity: v(&self.velocity),
+            angular_velocity: v(&self.angular_velocity),
+            radius: self.radius[a],
+            inv_mass: self.inv_mass[a],
+        }
+    }
+}
+
+/// Both grains of the pairs of a chunk, one lane per pair.
+#[derive(Debug, Clone)]
+struct PairLanes {
+    i: BodyLanes,
+    j: BodyLanes,
+    material: [u32; CHUNK],
+}
+
+impl Default for PairLanes {
+    fn default() -> Self {
+        Self {
+            i: BodyLanes::default(),
+            j: BodyLanes::default(),
+            material: [0; CHUNK],
+        }
     }
 }
 
@@ -256,6 +389,7 @@ struct Partition {
     pairs: std::ops::Range<usize>,
     foreign: Vec<Foreign>,
     scratch: ChunkScratch,
+    lanes: Box<PairLanes>,
     stats: ForceStats,
 }
 
@@ -381,7 +515,8 @@ impl ContactEngine {
 
     /// Refreshes the candidate lists from a freshly built grid, keeping the
     /// history of every pair that stays a candidate.
-    /// Bonded pairs (`bonded(key)`) are left out: the bond carries them.
+    /// Bonded pairs (`bonded(key)`) are left out: the bond carries them;
+    /// so are pairs of two grains that are not free.
     pub(crate) fn rebuild(
         &mut self,
         particles: &Particles,
@@ -392,6 +527,7 @@ impl ContactEngine {
     ) -> (MergeReport, MergeReport) {
         let tags = particles.tag();
         let mat = particles.material();
+        let motion = particles.motion();
         let n = particles.len();
         let parts = (n / GRAINS_PER_PARTITION).clamp(1, MAX_PARTITIONS);
         // partition p owns the grains bounds[p]..bounds[p + 1]
@@ -402,6 +538,8 @@ impl ContactEngine {
         let mut keyed: Vec<(usize, PairKey, u32, u32)> = self
             .candidates
             .iter()
+            // two grains that are not free never need a contact force
+            .filter(|&&[i, j]| motion[i as usize] == MotionKind::Free || motion[j as usize] == MotionKind::Free)
             .filter(|&&[i, j]| !bonded(PairKey::of_tags(tags[i as usize], tags[j as usize])))
             .map(|&[i, j]| {
                 let (a, b) = if tags[i as usize] <= tags[j as usize] {
@@ -523,6 +661,7 @@ impl ContactEngine {
             let Partition {
                 foreign,
                 scratch,
+                lanes,
                 stats,
                 ..
             } = part;
@@ -535,12 +674,13 @@ impl ContactEngine {
                     layout,
                     n,
                     h,
-                    |k| {
-                        if bonded[base + k] {
-                            None
-                        } else {
-                            bodies.pair(first[base + k], second[base + k], material[base + k])
-                        }
+                    |t| {
+                        let r = base..base + t.len();
+                        bodies.mark_touching(&first[r.clone()], &second[r.clone()], &bonded[r], t);
+                    },
+                    |local, geometry| {
+                        let pair = |k: usize| (first[base + k], second[base + k], material[base + k]);
+                        bodies.fill_pairs(local, pair, lanes, geometry);
                     },
                     scratch,
                     |k, pf| {
@@ -583,6 +723,7 @@ impl ContactEngine {
         // walls: few contacts, always in store order on this thread
         let (_, grains, wall_of, history) = self.walls.split_mut();
         let material = &self.wall_material;
+        let wall_pair = |k: usize| (grains[k], wall_of[k], material[k]);
         for (c, h) in history.chunks_mut(chunk_rows).enumerate() {
             let base = c * CHUNK;
             let n = h.len() / layout.width;
@@ -592,10 +733,8 @@ impl ContactEngine {
                 layout,
                 n,
                 h,
-                |k| {
-                    let i = grains[base + k] as usize;
-                    ContactGeometry::sphere_wall(&bodies.get(i), &walls[wall_of[base + k] as usize], material[base + k])
-                },
+                |t| bodies.mark_touching_walls(&grains[base..], &wall_of[base..], walls, t),
+                |local, geometry| bodies.fill_walls(local, |k| wall_pair(base + k), walls, geometry),
                 &mut self.wall_scratch,
                 |k, pf| {
                     let i = grains[base + k] as usize;
@@ -635,9 +774,11 @@ impl ContactEngine {
         };
         let layout = self.layout;
         let mut scratch = ChunkScratch::default();
+        let mut lanes = PairLanes::default();
         // the laws over a store's history, chunk by chunk, on copies
         let mut over = |history: &[f64],
-                        geometry_of: &dyn Fn(usize) -> Option<ContactGeometry>,
+                        touching: &dyn Fn(usize, &mut [bool]),
+                        fill: &mut dyn FnMut(usize, &[u32], &mut GeometryBatch),
                         sink: &mut dyn FnMut(usize, &PairForce)| {
             for (c, h) in history.chunks(CHUNK * layout.width).enumerate() {
                 let base = c * CHUNK;
@@ -649,7 +790,8 @@ impl ContactEngine {
                     layout,
                     n,
                     &mut copy,
-                    |k| geometry_of(base + k),
+                    |t| touching(base, t),
+                    |local, geometry| fill(base, local, geometry),
                     &mut scratch,
                     |k, pf| sink(base + k, pf),
                 );
@@ -658,24 +800,23 @@ impl ContactEngine {
         let (first, second) = (self.pairs.first(), self.pairs.second());
         over(
             self.pairs.history(),
-            &|k| {
-                if self.bonded[k] {
-                    None
-                } else {
-                    bodies.pair(first[k], second[k], self.pair_material[k])
-                }
+            &|base, t| {
+                let r = base..base + t.len();
+                bodies.mark_touching(&first[r.clone()], &second[r.clone()], &self.bonded[r], t);
+            },
+            &mut |base, local, geometry| {
+                let pair = |k: usize| (first[base + k], second[base + k], self.pair_material[base + k]);
+                bodies.fill_pairs(local, pair, &mut lanes, geometry);
             },
             &mut |k, pf| visit(first[k] as usize, Partner::Grain(second[k] as usize), pf),
         );
         let (grains, wall_of) = (self.walls.first(), self.walls.second());
         over(
             self.walls.history(),
-            &|k| {
-                ContactGeometry::sphere_wall(
-                    &bodies.get(grains[k] as usize),
-                    &walls[wall_of[k] as usize],
-                    self.wall_material[k],
-                )
+            &|base, t| bodies.mark_touching_walls(&grains[base..], &wall_of[base..], walls, t),
+            &mut |base, local, geometry| {
+                let pair = |k: usize| (grains[base + k], wall_of[base + k], self.wall_material[base + k]);
+                bodies.fill_walls(local, pair, walls, geometry);
             },
             &mut |k, pf| visit(grains[k] as usize, Partner::Wall(wall_of[k] as usize), pf),
         );

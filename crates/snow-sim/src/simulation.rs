@@ -84,7 +84,9 @@ impl Simulation {
     }
 
     /// Grains, mutable (e.g. to set velocities between runs). Changing
-    /// positions by more than half the skin requires [`Simulation::refresh`].
+    /// positions by more than half the skin, or the motion kind of a grain,
+    /// requires [`Simulation::refresh`] (pairs of two grains that are not
+    /// free are left out of the contact lists when they are built).
     pub fn particles_mut(&mut self) -> &mut Particles {
         &mut self.particles
     }

@@ -1,6 +1,7 @@
 use snow_core::error::check_half_open;
 use snow_core::{MaterialTable, ParamError, StepContext};
 
+use crate::batch::{GeometryBatch, Lanes, NormalBatch};
 use crate::geometry::ContactGeometry;
 use crate::law::{NormalForce, NormalLaw, StiffnessQuery};
 use crate::normal::damping_ratio;
@@ -49,18 +50,26 @@ impl Hertz {
         })
     }
 
+    /// The law for one contact (see [`ContactGeometry`] for the fields).
     #[inline(always)]
-    fn kernel(&self, g: &ContactGeometry) -> NormalForce {
-        let (e_star, zeta) = self.pairs[g.material_pair as usize];
-        let root = (g.effective_radius * g.overlap).sqrt();
+    fn kernel(
+        &self,
+        overlap: f64,
+        approach_velocity: f64,
+        effective_radius: f64,
+        effective_mass: f64,
+        material_pair: u32,
+    ) -> NormalForce {
+        let (e_star, zeta) = self.pairs[material_pair as usize];
+        let root = (effective_radius * overlap).sqrt();
         let sn = 2.0 * e_star * root;
-        let elastic = 2.0 / 3.0 * sn * g.overlap;
-        let c = 2.0 * (5.0f64 / 6.0).sqrt() * zeta * (sn * g.effective_mass).sqrt();
-        let force = (elastic + c * g.approach_velocity).max(0.0);
+        let elastic = 2.0 / 3.0 * sn * overlap;
+        let c = 2.0 * (5.0f64 / 6.0).sqrt() * zeta * (sn * effective_mass).sqrt();
+        let force = (elastic + c * approach_velocity).max(0.0);
         NormalForce {
             force,
             stiffness: sn,
-            energy: 0.4 * elastic * g.overlap,
+            energy: 0.4 * elastic * overlap,
         }
     }
 }
@@ -89,12 +98,25 @@ impl NormalLaw for Hertz {
     }
 
     fn force(&self, g: &ContactGeometry, _h: &mut [f64], _ctx: &StepContext) -> NormalForce {
-        self.kernel(g)
+        self.kernel(
+            g.overlap,
+            g.approach_velocity,
+            g.effective_radius,
+            g.effective_mass,
+            g.material_pair,
+        )
     }
 
-    fn force_batch(&self, g: &[ContactGeometry], _h: &mut [f64], _ctx: &StepContext, out: &mut [NormalForce]) {
-        for (g, o) in g.iter().zip(out.iter_mut()) {
-            *o = self.kernel(g);
+    fn force_batch(&self, g: &GeometryBatch, _h: &mut [Lanes], _ctx: &StepContext, out: &mut NormalBatch) {
+        for k in 0..g.len() {
+            let f = self.kernel(
+                g.overlap[k],
+                g.approach_velocity[k],
+                g.effective_radius[k],
+                g.effective_mass[k],
+                g.material_pair[k],
+            );
+            out.set(k, &f);
         }
     }
 }

@@ -1,6 +1,7 @@
 use snow_core::error::{check_half_open, check_non_negative, check_positive};
 use snow_core::{ParamError, StepContext};
 
+use crate::batch::{GeometryBatch, Lanes, NormalBatch};
 use crate::geometry::ContactGeometry;
 use crate::law::{NormalForce, NormalLaw, StiffnessQuery};
 use crate::normal::damping_ratio;
@@ -77,21 +78,23 @@ impl LinearSpringDashpot {
         self.k
     }
 
+    /// The law for one contact of overlap δ (m), approach velocity δ̇
+    /// (m/s) and effective mass m* (kg).
     #[inline(always)]
-    fn kernel(&self, g: &ContactGeometry) -> NormalForce {
+    fn kernel(&self, overlap: f64, approach_velocity: f64, effective_mass: f64) -> NormalForce {
         let c = match self.damping {
-            Damping::Restitution(e) => 2.0 * damping_ratio(e) * (self.k * g.effective_mass).sqrt(),
-            Damping::Rate(gamma) => gamma * g.effective_mass,
+            Damping::Restitution(e) => 2.0 * damping_ratio(e) * (self.k * effective_mass).sqrt(),
+            Damping::Rate(gamma) => gamma * effective_mass,
         };
-        let elastic = self.k * g.overlap;
-        let mut force = elastic + c * g.approach_velocity;
+        let elastic = self.k * overlap;
+        let mut force = elastic + c * approach_velocity;
         if !self.attraction {
             force = force.max(0.0);
         }
         NormalForce {
             force,
             stiffness: self.k,
-            energy: 0.5 * elastic * g.overlap,
+            energy: 0.5 * elastic * overlap,
         }
     }
 }
@@ -106,12 +109,15 @@ impl NormalLaw for LinearSpringDashpot {
     }
 
     fn force(&self, g: &ContactGeometry, _h: &mut [f64], _ctx: &StepContext) -> NormalForce {
-        self.kernel(g)
+        self.kernel(g.overlap, g.approach_velocity, g.effective_mass)
     }
 
-    fn force_batch(&self, g: &[ContactGeometry], _h: &mut [f64], _ctx: &StepContext, out: &mut [NormalForce]) {
-        for (g, o) in g.iter().zip(out.iter_mut()) {
-            *o = self.kernel(g);
+    fn force_batch(&self, g: &GeometryBatch, _h: &mut [Lanes], _ctx: &StepContext, out: &mut NormalBatch) {
+        for k in 0..g.len() {
+            out.set(
+                k,
+                &self.kernel(g.overlap[k], g.approach_velocity[k], g.effective_mass[k]),
+            );
         }
     }
 }

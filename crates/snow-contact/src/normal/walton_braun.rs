@@ -1,6 +1,7 @@
 use snow_core::error::{check_half_open, check_positive};
 use snow_core::{HistoryField, ParamError, StepContext};
 
+use crate::batch::{GeometryBatch, Lanes, NormalBatch};
 use crate::geometry::ContactGeometry;
 use crate::law::{NormalForce, NormalLaw, StiffnessQuery};
 
@@ -88,25 +89,31 @@ impl WaltonBraun {
         (self.k1 / self.k2).sqrt()
     }
 
+    /// The law at overlap δ (m) after a largest overlap so far of
+    /// `max_overlap` (m): the force and the new largest overlap. Branch
+    /// free: the loading branch K₁δ is the lesser of the two lines while
+    /// loading, the unloading line K₂(δ − δ₀) while unloading, and the
+    /// force is never tensile.
     #[inline(always)]
-    fn kernel(&self, overlap: f64, history: &mut [f64]) -> NormalForce {
-        let max_overlap = history[0].max(overlap);
-        history[0] = max_overlap;
+    fn kernel(&self, overlap: f64, max_overlap: f64) -> (NormalForce, f64) {
+        let max_overlap = max_overlap.max(overlap);
         let plastic = max_overlap * (1.0 - self.k1 / self.k2);
         let loading = self.k1 * overlap;
         let unloading = self.k2 * (overlap - plastic);
-        let (force, stiffness) = if unloading >= loading {
-            (loading, self.k1)
+        let force = loading.min(unloading).max(0.0);
+        let stiffness = if unloading >= loading {
+            self.k1
         } else if unloading > 0.0 {
-            (unloading, self.k2)
+            self.k2
         } else {
-            (0.0, 0.0)
+            0.0
         };
-        NormalForce {
+        let f = NormalForce {
             force,
             stiffness,
             energy: 0.5 * force * force / self.k2,
-        }
+        };
+        (f, max_overlap)
     }
 }
 
@@ -138,12 +145,17 @@ impl NormalLaw for WaltonBraun {
     }
 
     fn force(&self, g: &ContactGeometry, history: &mut [f64], _ctx: &StepContext) -> NormalForce {
-        self.kernel(g.overlap, history)
+        let (f, max_overlap) = self.kernel(g.overlap, history[0]);
+        history[0] = max_overlap;
+        f
     }
 
-    fn force_batch(&self, g: &[ContactGeometry], history: &mut [f64], _ctx: &StepContext, out: &mut [NormalForce]) {
-        for ((g, h), o) in g.iter().zip(history.chunks_exact_mut(1)).zip(out.iter_mut()) {
-            *o = self.kernel(g.overlap, h);
+    fn force_batch(&self, g: &GeometryBatch, history: &mut [Lanes], _ctx: &StepContext, out: &mut NormalBatch) {
+        let n = g.len();
+        for (k, (m, &overlap)) in history[0][..n].iter_mut().zip(&g.overlap[..n]).enumerate() {
+            let (f, max_overlap) = self.kernel(overlap, *m);
+            *m = max_overlap;
+            out.set(k, &f);
         }
     }
 }
@@ -153,7 +165,9 @@ mod tests {
     use super::*;
 
     fn at(law: &WaltonBraun, overlap: f64, h: &mut [f64]) -> f64 {
-        law.kernel(overlap, h).force
+        let (f, m) = law.kernel(overlap, h[0]);
+        h[0] = m;
+        f.force
     }
 
     #[test]

@@ -1,9 +1,11 @@
+use glam::DVec3;
 use snow_core::error::{check_non_negative, check_positive};
 use snow_core::{HistoryField, MaterialTable, ParamError, StepContext};
 
+use crate::batch::{GeometryBatch, Lanes, NormalBatch, TangentialBatch};
 use crate::geometry::ContactGeometry;
 use crate::law::{NormalForce, StiffnessQuery, TangentialForce, TangentialLaw};
-use crate::tangential::spring_with_coulomb_limit;
+use crate::tangential::{spring_with_coulomb_limit, SpringStep};
 
 const FIELDS: [HistoryField; 3] = [
     HistoryField::new("spring_x", "m"),
@@ -64,10 +66,40 @@ impl CoulombSpring {
         Ok(self)
     }
 
+    /// One step of the spring for a contact of unit normal `n`,
+    /// tangential velocity `vt` (m/s), effective mass (kg), friction limit
+    /// μ F_n (N) and stored spring (m).
     #[inline(always)]
-    fn kernel(&self, g: &ContactGeometry, n: &NormalForce, h: &mut [f64], dt: f64) -> TangentialForce {
-        let mu = self.pair_mu[g.material_pair as usize];
-        spring_with_coulomb_limit(g, h, self.k, self.gamma * g.effective_mass, mu * n.force, dt)
+    fn kernel(&self, n: DVec3, vt: DVec3, effective_mass: f64, limit: f64, spring: DVec3, dt: f64) -> SpringStep {
+        spring_with_coulomb_limit(n, vt, spring, self.k, self.gamma * effective_mass, limit, dt)
+    }
+
+    /// The batch loop, with the friction coefficient of lane k from `mu(k)`.
+    #[inline(always)]
+    fn run_batch(
+        &self,
+        g: &GeometryBatch,
+        n: &NormalBatch,
+        h: &mut [Lanes],
+        dt: f64,
+        out: &mut TangentialBatch,
+        mu: impl Fn(usize) -> f64,
+    ) {
+        let [hx, hy, hz] = h else {
+            return;
+        };
+        for k in 0..g.len() {
+            let s = self.kernel(
+                g.normal_of(k),
+                g.tangential_velocity_of(k),
+                g.effective_mass[k],
+                mu(k) * n.force[k],
+                DVec3::new(hx[k], hy[k], hz[k]),
+                dt,
+            );
+            (hx[k], hy[k], hz[k]) = (s.spring.x, s.spring.y, s.spring.z);
+            out.set(k, &s.force);
+        }
     }
 }
 
@@ -90,17 +122,33 @@ impl TangentialLaw for CoulombSpring {
     }
 
     fn force(&self, g: &ContactGeometry, n: &NormalForce, h: &mut [f64], ctx: &StepContext) -> TangentialForce {
-        self.kernel(g, n, h, ctx.dt)
+        let mu = self.pair_mu[g.material_pair as usize];
+        let spring = DVec3::new(h[0], h[1], h[2]);
+        let s = self.kernel(
+            g.normal,
+            g.tangential_velocity,
+            g.effective_mass,
+            mu * n.force,
+            spring,
+            ctx.dt,
+        );
+        h[..3].copy_from_slice(&s.spring.to_array());
+        s.force
     }
 
     fn force_batch(
         &self,
-        g: &[ContactGeometry],
-        n: &[NormalForce],
-        h: &mut [f64],
+        g: &GeometryBatch,
+        n: &NormalBatch,
+        h: &mut [Lanes],
         ctx: &StepContext,
-        out: &mut [TangentialForce],
+        out: &mut TangentialBatch,
     ) {
-        super::batch(g, n, h, 3, out, |g, n, h| self.kernel(g, n, h, ctx.dt));
+        // one friction coefficient for all pairs: no lookup per contact
+        let table = self.pair_mu.as_slice();
+        match self.mu.or(if table.len() == 1 { Some(table[0]) } else { None }) {
+            Some(mu) => self.run_batch(g, n, h, ctx.dt, out, |_| mu),
+            None => self.run_batch(g, n, h, ctx.dt, out, |k| table[g.material_pair[k] as usize]),
+        }
     }
 }

@@ -1,10 +1,12 @@
+use glam::DVec3;
 use snow_core::error::check_half_open;
 use snow_core::{HistoryField, MaterialTable, ParamError, StepContext};
 
+use crate::batch::{GeometryBatch, Lanes, NormalBatch, TangentialBatch};
 use crate::geometry::ContactGeometry;
 use crate::law::{NormalForce, StiffnessQuery, TangentialForce, TangentialLaw};
 use crate::normal::damping_ratio;
-use crate::tangential::spring_with_coulomb_limit;
+use crate::tangential::{spring_with_coulomb_limit, SpringStep};
 
 const FIELDS: [HistoryField; 3] = [
     HistoryField::new("spring_x", "m"),
@@ -47,12 +49,26 @@ impl Mindlin {
         })
     }
 
+    /// One step of the spring for contact `g` (its fields as in
+    /// [`ContactGeometry`]), normal force F_n (N) and stored spring (m).
     #[inline(always)]
-    fn kernel(&self, g: &ContactGeometry, n: &NormalForce, h: &mut [f64], dt: f64) -> TangentialForce {
-        let (g_star, mu, zeta) = self.pairs[g.material_pair as usize];
-        let st = 8.0 * g_star * (g.effective_radius * g.overlap).sqrt();
-        let c = 2.0 * (5.0f64 / 6.0).sqrt() * zeta * (st * g.effective_mass).sqrt();
-        spring_with_coulomb_limit(g, h, st, c, mu * n.force, dt)
+    #[allow(clippy::too_many_arguments)]
+    fn kernel(
+        &self,
+        n: DVec3,
+        vt: DVec3,
+        overlap: f64,
+        effective_radius: f64,
+        effective_mass: f64,
+        material_pair: u32,
+        normal_force: f64,
+        spring: DVec3,
+        dt: f64,
+    ) -> SpringStep {
+        let (g_star, mu, zeta) = self.pairs[material_pair as usize];
+        let st = 8.0 * g_star * (effective_radius * overlap).sqrt();
+        let c = 2.0 * (5.0f64 / 6.0).sqrt() * zeta * (st * effective_mass).sqrt();
+        spring_with_coulomb_limit(n, vt, spring, st, c, mu * normal_force, dt)
     }
 }
 
@@ -86,17 +102,46 @@ impl TangentialLaw for Mindlin {
     }
 
     fn force(&self, g: &ContactGeometry, n: &NormalForce, h: &mut [f64], ctx: &StepContext) -> TangentialForce {
-        self.kernel(g, n, h, ctx.dt)
+        let s = self.kernel(
+            g.normal,
+            g.tangential_velocity,
+            g.overlap,
+            g.effective_radius,
+            g.effective_mass,
+            g.material_pair,
+            n.force,
+            DVec3::new(h[0], h[1], h[2]),
+            ctx.dt,
+        );
+        h[..3].copy_from_slice(&s.spring.to_array());
+        s.force
     }
 
     fn force_batch(
         &self,
-        g: &[ContactGeometry],
-        n: &[NormalForce],
-        h: &mut [f64],
+        g: &GeometryBatch,
+        n: &NormalBatch,
+        h: &mut [Lanes],
         ctx: &StepContext,
-        out: &mut [TangentialForce],
+        out: &mut TangentialBatch,
     ) {
-        super::batch(g, n, h, 3, out, |g, n, h| self.kernel(g, n, h, ctx.dt));
+        let [hx, hy, hz] = h else {
+            return;
+        };
+        for k in 0..g.len() {
+            let s = self.kernel(
+                g.normal_of(k),
+                g.tangential_velocity_of(k),
+                g.overlap[k],
+                g.effective_radius[k],
+                g.effective_mass[k],
+                g.material_pair[k],
+                n.force[k],
+                DVec3::new(hx[k], hy[k], hz[k]),
+                ctx.dt,
+            );
+            (hx[k], hy[k], hz[k]) = (s.spring.x, s.spring.y, s.spring.z);
+            out.set(k, &s.force);
+        }
     }
 }

@@ -147,15 +147,4 @@ impl TangentialLaw for WaltonBraunFriction {
     fn force(&self, g: &ContactGeometry, n: &NormalForce, h: &mut [f64], ctx: &StepContext) -> TangentialForce {
         self.kernel(g, n, h, ctx.dt)
     }
-
-    fn force_batch(
-        &self,
-        g: &[ContactGeometry],
-        n: &[NormalForce],
-        h: &mut [f64],
-        ctx: &StepContext,
-        out: &mut [TangentialForce],
-    ) {
-        super::batch(g, n, h, 7, out, |g, n, h| self.kernel(g, n, h, ctx.dt));
-    }
 }
