@@ -84,12 +84,19 @@ struct ChunkStats {
     worst_local: usize,
 }
 
-/// Reusable buffers of one chunk: the touching candidates, their
-/// kinematics, history and results, one array per component.
+/// Reusable buffers of the force pass: the touching flags of a chunk of
+/// candidates, and the batch of touching candidates being filled.
 #[derive(Debug, Default)]
 struct ChunkScratch {
     touching: Vec<bool>,
     local: Vec<u32>,
+    batch: BatchScratch,
+}
+
+/// A batch of touching contacts: kinematics, history and results, one
+/// array per component.
+#[derive(Debug, Default)]
+struct BatchScratch {
     geometry: Box<GeometryBatch>,
     normal_history: Vec<Lanes>,
     tangential_history: Vec<Lanes>,
@@ -108,61 +115,119 @@ struct Layout {
     age: Option<usize>,
 }
 
-/// Computes one chunk of `n` candidates whose history rows are `history`,
-/// in three passes:
+/// Computes the contacts of the candidates whose history rows are
+/// `history` (candidate k owns row k), in store order:
 ///
-/// 1. `touching(flags)` marks the candidates that touch (a few operations
-///    each; the history of the others is cleared);
-/// 2. `fill(local, geometry)` writes the kinematics of the touching
-///    candidates `local` (local indices) into lanes `0..local.len()`, and
-///    their history is gathered one array per field;
+/// 1. chunk by chunk, `touching(start, flags)` marks which of the
+///    candidates `start..start + flags.len()` touch (a few operations
+///    each); the history of the others is cleared;
+/// 2. the touching candidates are collected into batches of [`BATCH`];
+///    for each, `fill(local, geometry)` writes the kinematics of the
+///    candidates `local` into lanes `0..local.len()`, and their history is
+///    gathered one array per field;
 /// 3. the contact model runs on the batch, the history is written back,
-///    and `sink(k, force)` receives the force of each touching candidate
-///    in order.
+///    and `sink(k, force)` receives the force of each candidate in order.
+///
+/// Batches are full except the last, so the laws' loops run on whole
+/// vectors.
 #[allow(clippy::too_many_arguments)]
 #[inline]
-fn process_chunk(
+fn process_pairs(
     model: &ContactModel,
     ctx: &StepContext,
     layout: Layout,
-    n: usize,
     history: &mut [f64],
-    touching: impl FnOnce(&mut [bool]),
-    fill: impl FnOnce(&[u32], &mut GeometryBatch),
+    mut touching: impl FnMut(usize, &mut [bool]),
+    mut fill: impl FnMut(&[u32], &mut GeometryBatch),
     scratch: &mut ChunkScratch,
     mut sink: impl FnMut(usize, &PairForce),
 ) -> ChunkStats {
+    let (width, age) = (layout.width, layout.age);
+    let n = history.len() / width;
+    let ChunkScratch {
+        touching: flags,
+        local,
+        batch,
+    } = scratch;
+    flags.resize(CHUNK, false);
+    // room for a batch short of one candidate and a whole chunk
+    local.resize(BATCH + CHUNK, 0);
+    let mut stats = ChunkStats::default();
+    let mut m = 0;
+    for start in (0..n).step_by(CHUNK) {
+        let len = CHUNK.min(n - start);
+        touching(start, &mut flags[..len]);
+        let rows = history[start * width..(start + len) * width].chunks_exact_mut(width);
+        // about half the candidates touch, in no order a branch predictor
+        // can follow: this loop has no branch on `t`
+        for (c, (row, &t)) in rows.zip(&flags[..len]).enumerate() {
+            local[m.min(BATCH + CHUNK - 1)] = (start + c) as u32;
+            m += usize::from(t);
+            // the history of a pair apart is zero: a bit mask the compiler
+            // may not see through (a select becomes a branch around memset)
+            let keep = std::hint::black_box(if t { u64::MAX } else { 0 });
+            for h in row.iter_mut() {
+                *h = f64::from_bits(h.to_bits() & keep);
+            }
+            if let Some(a) = age {
+                // waiting times run S times faster under time scaling
+                row[a] += if t { ctx.rate_dt() } else { 0.0 };
+            }
+        }
+        if m >= BATCH {
+            evaluate_batch(
+                model,
+                ctx,
+                layout,
+                history,
+                &local[..BATCH],
+                &mut fill,
+                batch,
+                &mut sink,
+                &mut stats,
+            );
+            local.copy_within(BATCH..m, 0);
+            m -= BATCH;
+        }
+    }
+    if m > 0 {
+        evaluate_batch(
+            model,
+            ctx,
+            layout,
+            history,
+            &local[..m],
+            &mut fill,
+            batch,
+            &mut sink,
+            &mut stats,
+        );
+    }
+    stats
+}
+
+/// Steps 2 and 3 of [`process_pairs`] for the touching candidates `local`.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn evaluate_batch(
+    model: &ContactModel,
+    ctx: &StepContext,
+    layout: Layout,
+    history: &mut [f64],
+    local: &[u32],
+    fill: &mut impl FnMut(&[u32], &mut GeometryBatch),
+    scratch: &mut BatchScratch,
+    sink: &mut impl FnMut(usize, &PairForce),
+    stats: &mut ChunkStats,
+) {
     let Layout {
         width,
         normal: wn,
         tangential: wt,
-        age,
+        ..
     } = layout;
-    let n = n.min(CHUNK);
-    // about half the candidates touch, in no order a branch predictor can
-    // follow: the pass is written without branches on `touching`
-    scratch.local.resize(CHUNK, 0);
-    scratch.touching.resize(CHUNK, false);
-    touching(&mut scratch.touching[..n]);
-    let mut m = 0;
-    for (k, (row, &t)) in history.chunks_exact_mut(width).zip(&scratch.touching[..n]).enumerate() {
-        scratch.local[m.min(CHUNK - 1)] = k as u32;
-        m += usize::from(t);
-        // the history of a pair apart is zero
-        for h in row.iter_mut() {
-            *h = if t { *h } else { 0.0 };
-        }
-        if let Some(a) = age {
-            // waiting times run S times faster under time scaling
-            row[a] += if t { ctx.rate_dt() } else { 0.0 };
-        }
-    }
-    if m == 0 {
-        return ChunkStats::default();
-    }
-    let local = &scratch.local[..m];
-    scratch.normal_history.resize(wn, [0.0; CHUNK]);
-    scratch.tangential_history.resize(wt, [0.0; CHUNK]);
+    scratch.normal_history.resize(wn, [0.0; BATCH]);
+    scratch.tangential_history.resize(wt, [0.0; BATCH]);
     for (a, &k) in local.iter().enumerate() {
         let row = &history[k as usize * width..(k as usize + 1) * width];
         for (h, v) in scratch.normal_history.iter_mut().zip(&row[..wn]) {
@@ -174,8 +239,8 @@ fn process_chunk(
     }
     let geometry = &mut *scratch.geometry;
     fill(local, geometry);
-    geometry.set_len(m);
-    let energy = model.evaluate(
+    geometry.set_len(local.len());
+    stats.energy += model.evaluate(
         geometry,
         &mut scratch.normal_history,
         &mut scratch.tangential_history,
@@ -183,11 +248,7 @@ fn process_chunk(
         &mut scratch.contact,
         &mut scratch.out,
     );
-    let mut stats = ChunkStats {
-        energy,
-        active: m,
-        ..ChunkStats::default()
-    };
+    stats.active += local.len();
     for (a, &k) in local.iter().enumerate() {
         let k = k as usize;
         let row = &mut history[k * width..(k + 1) * width];
@@ -205,7 +266,6 @@ fn process_chunk(
         }
         sink(k, &scratch.out.get(a));
     }
-    stats
 }
 
 /// Read-only view of what contact kinematics needs.
@@ -218,7 +278,32 @@ struct Bodies<'a> {
     inv_mass: &'a [f64],
 }
 
-impl Bodies<'_> {
+impl<'a> Bodies<'a> {
+    /// The view of grains with these states (slices of one length, the
+    /// grain count; cut to the shortest otherwise). Equal lengths let one
+    /// bounds check serve all five loads of a grain.
+    fn new(
+        position: &'a [DVec3],
+        velocity: &'a [DVec3],
+        angular_velocity: &'a [DVec3],
+        radius: &'a [f64],
+        inv_mass: &'a [f64],
+    ) -> Self {
+        let n = position
+            .len()
+            .min(velocity.len())
+            .min(angular_velocity.len())
+            .min(radius.len())
+            .min(inv_mass.len());
+        Self {
+            position: &position[..n],
+            velocity: &velocity[..n],
+            angular_velocity: &angular_velocity[..n],
+            radius: &radius[..n],
+            inv_mass: &inv_mass[..n],
+        }
+    }
+
     #[inline(always)]
     fn get(&self, i: usize) -> Body {
         Body {
@@ -624,15 +709,8 @@ impl ContactEngine {
             inv_mass,
             ..
         } = particles.kinematics_mut();
-        let bodies = Bodies {
-            position,
-            velocity,
-            angular_velocity,
-            radius,
-            inv_mass,
-        };
+        let bodies = Bodies::new(position, velocity, angular_velocity, radius, inv_mass);
         let layout = self.layout;
-        let chunk_rows = CHUNK * layout.width;
         let (_, first, second, history) = self.pairs.split_mut();
         let material = &self.pair_material;
         let bonded = &self.bonded;
@@ -665,44 +743,39 @@ impl ContactEngine {
                 stats,
                 ..
             } = part;
-            for (c, h) in h.chunks_mut(chunk_rows).enumerate() {
-                let base = p0 + c * CHUNK;
-                let n = h.len() / layout.width;
-                let s = process_chunk(
-                    model,
-                    ctx,
-                    layout,
-                    n,
-                    h,
-                    |t| {
-                        let r = base..base + t.len();
-                        bodies.mark_touching(&first[r.clone()], &second[r.clone()], &bonded[r], t);
-                    },
-                    |local, geometry| {
-                        let pair = |k: usize| (first[base + k], second[base + k], material[base + k]);
-                        bodies.fill_pairs(local, pair, lanes, geometry);
-                    },
-                    scratch,
-                    |k, pf| {
-                        let (i, j) = (first[base + k], second[base + k]);
-                        for (g, df, dt) in [(i, -pf.force, pf.torque_first), (j, pf.force, pf.torque_second)] {
-                            if own.contains(&(g as usize)) {
-                                f[g as usize - g0] += df;
-                                t[g as usize - g0] += dt;
-                            } else {
-                                foreign.push(Foreign {
-                                    grain: g,
-                                    force: df,
-                                    torque: dt,
-                                });
-                            }
+            let s = process_pairs(
+                model,
+                ctx,
+                layout,
+                h,
+                |start, t| {
+                    let r = p0 + start..p0 + start + t.len();
+                    bodies.mark_touching(&first[r.clone()], &second[r.clone()], &bonded[r], t);
+                },
+                |local, geometry| {
+                    let pair = |k: usize| (first[p0 + k], second[p0 + k], material[p0 + k]);
+                    bodies.fill_pairs(local, pair, lanes, geometry);
+                },
+                scratch,
+                |k, pf| {
+                    let (i, j) = (first[p0 + k], second[p0 + k]);
+                    for (g, df, dt) in [(i, -pf.force, pf.torque_first), (j, pf.force, pf.torque_second)] {
+                        if own.contains(&(g as usize)) {
+                            f[g as usize - g0] += df;
+                            t[g as usize - g0] += dt;
+                        } else {
+                            foreign.push(Foreign {
+                                grain: g,
+                                force: df,
+                                torque: dt,
+                            });
                         }
-                    },
-                );
-                stats.grain_contacts += s.active;
-                if s.active > 0 {
-                    stats.add(&s, first[base + s.worst_local]);
-                }
+                    }
+                },
+            );
+            stats.grain_contacts += s.active;
+            if s.active > 0 {
+                stats.add(&s, first[p0 + s.worst_local]);
             }
         };
         if rayon::current_num_threads() > 1 && tasks.len() > 1 {
@@ -723,30 +796,24 @@ impl ContactEngine {
         // walls: few contacts, always in store order on this thread
         let (_, grains, wall_of, history) = self.walls.split_mut();
         let material = &self.wall_material;
-        let wall_pair = |k: usize| (grains[k], wall_of[k], material[k]);
-        for (c, h) in history.chunks_mut(chunk_rows).enumerate() {
-            let base = c * CHUNK;
-            let n = h.len() / layout.width;
-            let s = process_chunk(
-                model,
-                ctx,
-                layout,
-                n,
-                h,
-                |t| bodies.mark_touching_walls(&grains[base..], &wall_of[base..], walls, t),
-                |local, geometry| bodies.fill_walls(local, |k| wall_pair(base + k), walls, geometry),
-                &mut self.wall_scratch,
-                |k, pf| {
-                    let i = grains[base + k] as usize;
-                    force[i] -= pf.force;
-                    torque[i] += pf.torque_first;
-                    wall_force[wall_of[base + k] as usize] += pf.force;
-                },
-            );
-            stats.wall_contacts += s.active;
-            if s.active > 0 {
-                stats.add(&s, grains[base + s.worst_local]);
-            }
+        let s = process_pairs(
+            model,
+            ctx,
+            layout,
+            history,
+            |start, t| bodies.mark_touching_walls(&grains[start..], &wall_of[start..], walls, t),
+            |local, geometry| bodies.fill_walls(local, |k| (grains[k], wall_of[k], material[k]), walls, geometry),
+            &mut self.wall_scratch,
+            |k, pf| {
+                let i = grains[k] as usize;
+                force[i] -= pf.force;
+                torque[i] += pf.torque_first;
+                wall_force[wall_of[k] as usize] += pf.force;
+            },
+        );
+        stats.wall_contacts += s.active;
+        if s.active > 0 {
+            stats.add(&s, grains[s.worst_local]);
         }
         stats
     }
@@ -765,60 +832,47 @@ impl ContactEngine {
         walls: &[Wall],
         visit: &mut dyn FnMut(usize, Partner, &PairForce),
     ) {
-        let bodies = Bodies {
-            position: &particles.position,
-            velocity: &particles.velocity,
-            angular_velocity: &particles.angular_velocity,
-            radius: particles.radius(),
-            inv_mass: particles.inv_mass(),
-        };
+        let bodies = Bodies::new(
+            &particles.position,
+            &particles.velocity,
+            &particles.angular_velocity,
+            particles.radius(),
+            particles.inv_mass(),
+        );
         let layout = self.layout;
         let mut scratch = ChunkScratch::default();
         let mut lanes = PairLanes::default();
-        // the laws over a store's history, chunk by chunk, on copies
-        let mut over = |history: &[f64],
-                        touching: &dyn Fn(usize, &mut [bool]),
-                        fill: &mut dyn FnMut(usize, &[u32], &mut GeometryBatch),
-                        sink: &mut dyn FnMut(usize, &PairForce)| {
-            for (c, h) in history.chunks(CHUNK * layout.width).enumerate() {
-                let base = c * CHUNK;
-                let mut copy = h.to_vec();
-                let n = h.len() / layout.width;
-                process_chunk(
-                    model,
-                    ctx,
-                    layout,
-                    n,
-                    &mut copy,
-                    |t| touching(base, t),
-                    |local, geometry| fill(base, local, geometry),
-                    &mut scratch,
-                    |k, pf| sink(base + k, pf),
-                );
-            }
-        };
+        // the laws over each store's history, on a copy
         let (first, second) = (self.pairs.first(), self.pairs.second());
-        over(
-            self.pairs.history(),
-            &|base, t| {
-                let r = base..base + t.len();
+        process_pairs(
+            model,
+            ctx,
+            layout,
+            &mut self.pairs.history().to_vec(),
+            |start, t| {
+                let r = start..start + t.len();
                 bodies.mark_touching(&first[r.clone()], &second[r.clone()], &self.bonded[r], t);
             },
-            &mut |base, local, geometry| {
-                let pair = |k: usize| (first[base + k], second[base + k], self.pair_material[base + k]);
+            |local, geometry| {
+                let pair = |k: usize| (first[k], second[k], self.pair_material[k]);
                 bodies.fill_pairs(local, pair, &mut lanes, geometry);
             },
-            &mut |k, pf| visit(first[k] as usize, Partner::Grain(second[k] as usize), pf),
+            &mut scratch,
+            |k, pf| visit(first[k] as usize, Partner::Grain(second[k] as usize), pf),
         );
         let (grains, wall_of) = (self.walls.first(), self.walls.second());
-        over(
-            self.walls.history(),
-            &|base, t| bodies.mark_touching_walls(&grains[base..], &wall_of[base..], walls, t),
-            &mut |base, local, geometry| {
-                let pair = |k: usize| (grains[base + k], wall_of[base + k], self.wall_material[base + k]);
+        process_pairs(
+            model,
+            ctx,
+            layout,
+            &mut self.walls.history().to_vec(),
+            |start, t| bodies.mark_touching_walls(&grains[start..], &wall_of[start..], walls, t),
+            |local, geometry| {
+                let pair = |k: usize| (grains[k], wall_of[k], self.wall_material[k]);
                 bodies.fill_walls(local, pair, walls, geometry);
             },
-            &mut |k, pf| visit(grains[k] as usize, Partner::Wall(wall_of[k] as usize), pf),
+            &mut scratch,
+            |k, pf| visit(grains[k] as usize, Partner::Wall(wall_of[k] as usize), pf),
         );
     }
 }
