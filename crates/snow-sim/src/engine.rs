@@ -142,7 +142,7 @@ fn process_pairs(
     scratch: &mut ChunkScratch,
     mut sink: impl FnMut(usize, &PairForce),
 ) -> ChunkStats {
-    let (width, age) = (layout.width, layout.age);
+    let width = layout.width;
     let n = history.len() / width;
     let ChunkScratch {
         touching: flags,
@@ -163,15 +163,13 @@ fn process_pairs(
         for (c, (row, &t)) in rows.zip(&flags[..len]).enumerate() {
             local[m.min(BATCH + CHUNK - 1)] = (start + c) as u32;
             m += usize::from(t);
-            // the history of a pair apart is zero: a bit mask the compiler
-            // may not see through (a select becomes a branch around memset)
-            let keep = std::hint::black_box(if t { u64::MAX } else { 0 });
-            for h in row.iter_mut() {
-                *h = f64::from_bits(h.to_bits() & keep);
-            }
-            if let Some(a) = age {
-                // waiting times run S times faster under time scaling
-                row[a] += if t { ctx.rate_dt() } else { 0.0 };
+            // the history of a pair apart is zero; only a pair that has
+            // just separated needs clearing, a rare and so predictable case
+            // (the rows of the others are only read)
+            let used = row.iter().fold(0, |bits, h| bits | h.to_bits());
+            let clear = u64::from(!t) * used;
+            if clear != 0 {
+                row.fill(0.0);
             }
         }
         if m >= BATCH {
@@ -252,6 +250,10 @@ fn evaluate_batch(
     for (a, &k) in local.iter().enumerate() {
         let k = k as usize;
         let row = &mut history[k * width..(k + 1) * width];
+        if let Some(age) = layout.age {
+            // waiting times run S times faster under time scaling
+            row[age] += ctx.rate_dt();
+        }
         for (v, h) in row[..wn].iter_mut().zip(&scratch.normal_history) {
             *v = h[a];
         }
