@@ -16,6 +16,10 @@
 //!
 //! Sign conventions: the normal points from the first grain i to the second
 //! j; a law returns the force on j; velocities are of j relative to i.
+//!
+//! The engine calls each law once per batch of up to [`BATCH`] contacts,
+//! held as structures of arrays ([`batch`]); a law that implements only the
+//! per-contact method gets a batch method that calls it contact by contact.
 
 pub mod batch;
 pub mod geometry;

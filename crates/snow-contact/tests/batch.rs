@@ -1,0 +1,163 @@
+//! The batch methods of the built-in laws against their per-contact
+//! methods: for random batches of contacts and histories, `force_batch`
+//! gives exactly what `force` gives contact by contact, history included.
+//! Both run the same kernel; the batch loop is vector code, and Rust never
+//! fuses or reorders floating-point operations, so the results are equal to
+//! the bit.
+
+use glam::DVec3;
+use proptest::prelude::*;
+use snow_contact::batch::{GeometryBatch, Lanes, NormalBatch, TangentialBatch, BATCH};
+use snow_contact::normal::{Damping, Hertz, LinearSpringDashpot, WaltonBraun};
+use snow_contact::tangential::{CoulombSpring, Mindlin, WaltonBraunFriction};
+use snow_contact::{ContactGeometry, Frictionless, NormalForce, NormalLaw, TangentialLaw};
+use snow_core::{Material, MaterialTable, StepContext};
+
+/// Two materials, so that contacts have four material pairs.
+fn materials() -> MaterialTable {
+    let soft = Material {
+        youngs_modulus: 1.0e8,
+        friction: 0.6,
+        restitution: 0.4,
+        ..Material::ICE
+    };
+    MaterialTable::new(vec![Material::ICE, soft]).expect("valid materials")
+}
+
+/// One random contact: geometry and a stored history row (wide enough for
+/// every built-in law).
+fn contact() -> impl Strategy<Value = (ContactGeometry, [f64; 8])> {
+    (
+        (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0),
+        (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0),
+        1.0e-9f64..2.0e-5,
+        -0.5f64..0.5,
+        (1.0e-4f64..1.0e-3, 1.0e-8f64..1.0e-5, 0u32..4),
+        prop::array::uniform8(-1.0e-5f64..1.0e-5),
+    )
+        .prop_map(|(n, v, overlap, approach, (radius, mass, pair), history)| {
+            let n = DVec3::new(n.0, n.1, n.2 + 2.0).normalize();
+            let v = DVec3::new(v.0, v.1, v.2);
+            let geometry = ContactGeometry {
+                normal: n,
+                overlap,
+                contact_point: DVec3::ZERO,
+                lever: [radius - 0.5 * overlap, radius - 0.5 * overlap],
+                approach_velocity: approach,
+                tangential_velocity: v - v.dot(n) * n,
+                effective_radius: 0.5 * radius,
+                effective_mass: mass,
+                material_pair: pair,
+            };
+            (geometry, history)
+        })
+}
+
+/// The history of `contacts` for a law of `width` fields, one array per
+/// field; the first history value of a Walton–Braun law must be a largest
+/// overlap, so it is made positive.
+fn lanes(contacts: &[(ContactGeometry, [f64; 8])], width: usize) -> Vec<Lanes> {
+    let mut h = vec![[0.0; BATCH]; width];
+    for (k, (_, row)) in contacts.iter().enumerate() {
+        for (f, lanes) in h.iter_mut().enumerate() {
+            lanes[k] = row[f];
+        }
+    }
+    h
+}
+
+fn normal_laws() -> Vec<Box<dyn NormalLaw>> {
+    let mut laws: Vec<Box<dyn NormalLaw>> = vec![
+        Box::new(LinearSpringDashpot::new(1.0e5, Damping::Rate(2.8e5)).expect("valid")),
+        Box::new(
+            LinearSpringDashpot::new(1.0e5, Damping::Restitution(0.5))
+                .expect("valid")
+                .allowing_attraction(),
+        ),
+        Box::new(Hertz::new()),
+        Box::new(WaltonBraun::from_restitution(1.0e5, 0.5).expect("valid")),
+    ];
+    for law in &mut laws {
+        law.prepare(&materials()).expect("prepared");
+    }
+    laws
+}
+
+fn tangential_laws() -> Vec<Box<dyn TangentialLaw>> {
+    let mut laws: Vec<Box<dyn TangentialLaw>> = vec![
+        Box::new(CoulombSpring::new(3.0e4).expect("valid")),
+        Box::new(
+            CoulombSpring::new(3.0e4)
+                .and_then(|l| l.with_friction(0.3))
+                .and_then(|l| l.with_damping_rate(1.4e5))
+                .expect("valid"),
+        ),
+        Box::new(Mindlin::new()),
+        Box::new(WaltonBraunFriction::new(3.0e4).expect("valid")),
+        Box::new(Frictionless),
+    ];
+    for law in &mut laws {
+        law.prepare(&materials()).expect("prepared");
+    }
+    laws
+}
+
+proptest! {
+    #[test]
+    fn batch_normal_forces_are_the_per_contact_forces(
+        contacts in prop::collection::vec(contact(), 1..=BATCH),
+    ) {
+        let ctx = StepContext::new(1e-7, 0.0);
+        let geometries: Vec<ContactGeometry> = contacts.iter().map(|c| c.0).collect();
+        let batch = GeometryBatch::from_contacts(&geometries);
+        for law in normal_laws() {
+            let w = law.history_len();
+            let mut history = lanes(&contacts, w);
+            for h in history.iter_mut().take(1) {
+                // a largest overlap so far is never negative
+                h.iter_mut().for_each(|v| *v = v.abs());
+            }
+            let mut out = NormalBatch::default();
+            law.force_batch(&batch, &mut history, &ctx, &mut out);
+            for (k, (g, row)) in contacts.iter().enumerate() {
+                let mut row: Vec<f64> = row[..w].to_vec();
+                if let Some(v) = row.first_mut() {
+                    *v = v.abs();
+                }
+                let one = law.force(g, &mut row, &ctx);
+                prop_assert_eq!(out.get(k), one, "{} contact {}", law.name(), k);
+                for (f, v) in row.iter().enumerate() {
+                    prop_assert_eq!(history[f][k], *v, "{} history {} of contact {}", law.name(), f, k);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn batch_tangential_forces_are_the_per_contact_forces(
+        contacts in prop::collection::vec(contact(), 1..=BATCH),
+        normal_force in prop::collection::vec(0.0f64..1.0, BATCH),
+    ) {
+        let ctx = StepContext::new(1e-7, 0.0);
+        let geometries: Vec<ContactGeometry> = contacts.iter().map(|c| c.0).collect();
+        let batch = GeometryBatch::from_contacts(&geometries);
+        let mut normal = NormalBatch::default();
+        for (k, f) in normal_force.iter().enumerate() {
+            normal.set(k, &NormalForce { force: *f, stiffness: 1.0e5, energy: 0.0 });
+        }
+        for law in tangential_laws() {
+            let w = law.history_len();
+            let mut history = lanes(&contacts, w);
+            let mut out = TangentialBatch::default();
+            law.force_batch(&batch, &normal, &mut history, &ctx, &mut out);
+            for (k, (g, row)) in contacts.iter().enumerate() {
+                let mut row: Vec<f64> = row[..w].to_vec();
+                let one = law.force(g, &normal.get(k), &mut row, &ctx);
+                prop_assert_eq!(out.get(k), one, "{} contact {}", law.name(), k);
+                for (f, v) in row.iter().enumerate() {
+                    prop_assert_eq!(history[f][k], *v, "{} history {} of contact {}", law.name(), f, k);
+                }
+            }
+        }
+    }
+}
