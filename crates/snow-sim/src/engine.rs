@@ -20,7 +20,6 @@
 use glam::DVec3;
 use rayon::prelude::*;
 use snow_bond::ContactState;
-use snow_contact::batch::VectorLanes;
 use snow_contact::{
     Body, ContactGeometry, ContactModel, ContactScratch, GeometryBatch, Lanes, PairForce, PairForceBatch, BATCH,
 };
@@ -333,25 +332,15 @@ impl<'a> Bodies<'a> {
     }
 
     /// Writes the kinematics of the touching pairs `pair(k)` = (i, j,
-    /// material pair) for the local candidates `local` into `geometry`:
-    /// the grains' states are gathered into `lanes`, then the geometry of
-    /// all pairs is computed in one straight loop.
+    /// material pair) for the candidates `local` into `geometry`, pair by
+    /// pair. (Gathering the grains' states into lanes first and computing
+    /// the geometry as vector code was 3 % slower: the round trip through
+    /// the lanes cost more than the arithmetic it saved.)
     #[inline(always)]
-    fn fill_pairs(
-        &self,
-        local: &[u32],
-        pair: impl Fn(usize) -> (u32, u32, u32),
-        lanes: &mut PairLanes,
-        geometry: &mut GeometryBatch,
-    ) {
-        for (a, &k) in local.iter().enumerate().take(CHUNK) {
+    fn fill_pairs(&self, local: &[u32], pair: impl Fn(usize) -> (u32, u32, u32), geometry: &mut GeometryBatch) {
+        for (a, &k) in local.iter().enumerate().take(BATCH) {
             let (i, j, material) = pair(k as usize);
-            lanes.i.set(a, &self.get(i as usize));
-            lanes.j.set(a, &self.get(j as usize));
-            lanes.material[a] = material;
-        }
-        for a in 0..local.len().min(CHUNK) {
-            let g = ContactGeometry::touching_spheres(&lanes.i.get(a), &lanes.j.get(a), lanes.material[a]);
+            let g = ContactGeometry::touching_spheres(&self.get(i as usize), &self.get(j as usize), material);
             geometry.write(a, &g);
         }
     }
@@ -386,76 +375,6 @@ impl Bodies<'_> {
     }
 }
 
-/// The state of one grain per lane (the fields of [`Body`]).
-#[derive(Debug, Clone)]
-struct BodyLanes {
-    position: VectorLanes,
-    velocity: VectorLanes,
-    angular_velocity: VectorLanes,
-    radius: Lanes,
-    inv_mass: Lanes,
-}
-
-impl Default for BodyLanes {
-    fn default() -> Self {
-        let z = [0.0; CHUNK];
-        Self {
-            position: [z; 3],
-            velocity: [z; 3],
-            angular_velocity: [z; 3],
-            radius: z,
-            inv_mass: z,
-        }
-    }
-}
-
-impl BodyLanes {
-    #[inline(always)]
-    fn set(&mut self, a: usize, b: &Body) {
-        for (lanes, v) in [
-            (&mut self.position, b.position),
-            (&mut self.velocity, b.velocity),
-            (&mut self.angular_velocity, b.angular_velocity),
-        ] {
-            lanes[0][a] = v.x;
-            lanes[1][a] = v.y;
-            lanes[2][a] = v.z;
-        }
-        self.radius[a] = b.radius;
-        self.inv_mass[a] = b.inv_mass;
-    }
-
-    #[inline(always)]
-    fn get(&self, a: usize) -> Body {
-        let v = |l: &VectorLanes| DVec3::new(l[0][a], l[1][a], l[2][a]);
-        Body {
-            position: v(&self.position),
-            velocity: v(&self.velocity),
-            angular_velocity: v(&self.angular_velocity),
-            radius: self.radius[a],
-            inv_mass: self.inv_mass[a],
-        }
-    }
-}
-
-/// Both grains of the pairs of a chunk, one lane per pair.
-#[derive(Debug, Clone)]
-struct PairLanes {
-    i: BodyLanes,
-    j: BodyLanes,
-    material: [u32; CHUNK],
-}
-
-impl Default for PairLanes {
-    fn default() -> Self {
-        Self {
-            i: BodyLanes::default(),
-            j: BodyLanes::default(),
-            material: [0; CHUNK],
-        }
-    }
-}
-
 /// Grains per partition, at least (fewer grains make one partition).
 const GRAINS_PER_PARTITION: usize = 4096;
 /// Most partitions.
@@ -476,7 +395,6 @@ struct Partition {
     pairs: std::ops::Range<usize>,
     foreign: Vec<Foreign>,
     scratch: ChunkScratch,
-    lanes: Box<PairLanes>,
     stats: ForceStats,
 }
 
@@ -741,7 +659,6 @@ impl ContactEngine {
             let Partition {
                 foreign,
                 scratch,
-                lanes,
                 stats,
                 ..
             } = part;
@@ -756,7 +673,7 @@ impl ContactEngine {
                 },
                 |local, geometry| {
                     let pair = |k: usize| (first[p0 + k], second[p0 + k], material[p0 + k]);
-                    bodies.fill_pairs(local, pair, lanes, geometry);
+                    bodies.fill_pairs(local, pair, geometry);
                 },
                 scratch,
                 |k, pf| {
@@ -843,7 +760,6 @@ impl ContactEngine {
         );
         let layout = self.layout;
         let mut scratch = ChunkScratch::default();
-        let mut lanes = PairLanes::default();
         // the laws over each store's history, on a copy
         let (first, second) = (self.pairs.first(), self.pairs.second());
         process_pairs(
@@ -857,7 +773,7 @@ impl ContactEngine {
             },
             |local, geometry| {
                 let pair = |k: usize| (first[k], second[k], self.pair_material[k]);
-                bodies.fill_pairs(local, pair, &mut lanes, geometry);
+                bodies.fill_pairs(local, pair, geometry);
             },
             &mut scratch,
             |k, pf| visit(first[k] as usize, Partner::Grain(second[k] as usize), pf),
