@@ -72,7 +72,9 @@ pub(crate) fn spring_with_coulomb_limit(
     let f2 = trial.length_squared();
     let sliding = f2 > limit * limit;
     let force = if sliding { trial * (limit / f2.sqrt()) } else { trial };
-    let slid = if k > 0.0 { -(force + damping) / k } else { DVec3::ZERO };
+    // one division, not one per component
+    let compliance = if k > 0.0 { 1.0 / k } else { 0.0 };
+    let slid = -(force + damping) * compliance;
     let spring = if sliding { slid } else { stuck };
     SpringStep {
         force: TangentialForce {
