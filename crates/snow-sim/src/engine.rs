@@ -136,13 +136,14 @@ fn process_pairs(
     ctx: &StepContext,
     layout: Layout,
     history: &mut [f64],
+    touched: &mut [bool],
     mut touching: impl FnMut(usize, &mut [bool]),
     mut fill: impl FnMut(&[u32], &mut GeometryBatch),
     scratch: &mut ChunkScratch,
     mut sink: impl FnMut(usize, &PairForce),
 ) -> ChunkStats {
     let width = layout.width;
-    let n = history.len() / width;
+    let n = (history.len() / width).min(touched.len());
     let ChunkScratch {
         touching: flags,
         local,
@@ -157,19 +158,21 @@ fn process_pairs(
         let len = CHUNK.min(n - start);
         touching(start, &mut flags[..len]);
         let rows = history[start * width..(start + len) * width].chunks_exact_mut(width);
+        let was = &mut touched[start..start + len];
         // about half the candidates touch, in no order a branch predictor
         // can follow: this loop has no branch on `t`
-        for (c, (row, &t)) in rows.zip(&flags[..len]).enumerate() {
+        for (c, ((row, &t), was)) in rows.zip(&flags[..len]).zip(was).enumerate() {
             local[m.min(BATCH + CHUNK - 1)] = (start + c) as u32;
             m += usize::from(t);
             // the history of a pair apart is zero; only a pair that has
-            // just separated needs clearing, a rare and so predictable case
-            // (the rows of the others are only read)
-            let used = row.iter().fold(0, |bits, h| bits | h.to_bits());
-            let clear = u64::from(!t) * used;
-            if clear != 0 {
+            // just separated needs clearing, a rare and so predictable
+            // case, and the rows of the others are not read at all
+            // one comparison, so that the compiler branches once, on the
+            // rare outcome, not on `was` and `t` in turn
+            if u8::from(*was) > u8::from(t) {
                 row.fill(0.0);
             }
+            *was = t;
         }
         if m >= BATCH {
             evaluate_batch(
@@ -375,6 +378,19 @@ impl Bodies<'_> {
     }
 }
 
+/// The history rows of a range of pairs and their touched flags.
+struct PairRows<'a> {
+    history: &'a mut [f64],
+    touched: &'a mut [bool],
+}
+
+/// Sets `used[k]` for each row k of `history` (rows of `width` values)
+/// that holds anything but zeros.
+fn mark_used(history: &[f64], width: usize, used: &mut Vec<bool>) {
+    used.clear();
+    used.extend(history.chunks_exact(width).map(|row| row.iter().any(|&h| h != 0.0)));
+}
+
 /// Grains per partition, at least (fewer grains make one partition).
 const GRAINS_PER_PARTITION: usize = 4096;
 /// Most partitions.
@@ -408,6 +424,11 @@ pub(crate) struct ContactEngine {
     layout: Layout,
     /// Per pair: true while the pair is bonded (its contact law is off).
     bonded: Vec<bool>,
+    /// Per grain pair: false if its history is known to be zero (it did not
+    /// touch at the last force pass).
+    pair_touched: Vec<bool>,
+    /// The same for the grain–wall pairs.
+    wall_touched: Vec<bool>,
     partitions: Vec<Partition>,
     wall_scratch: ChunkScratch,
     candidates: Vec<[u32; 2]>,
@@ -432,6 +453,8 @@ impl ContactEngine {
                 age,
             },
             bonded: Vec::new(),
+            pair_touched: Vec::new(),
+            wall_touched: Vec::new(),
             partitions: Vec::new(),
             wall_scratch: ChunkScratch::default(),
             candidates: Vec::new(),
@@ -455,6 +478,7 @@ impl ContactEngine {
         if let Some(flag) = self.bonded.get_mut(pair) {
             *flag = true;
             self.pairs.history_mut()[pair * w..(pair + 1) * w].fill(0.0);
+            self.pair_touched[pair] = false;
         }
     }
 
@@ -482,6 +506,7 @@ impl ContactEngine {
         }
         self.pair_material.push(material);
         self.bonded.push(false);
+        self.pair_touched.push(overlap > 0.0);
         if let Some(last) = self.partitions.last_mut() {
             last.pairs.end = self.pairs.len();
         }
@@ -573,6 +598,7 @@ impl ContactEngine {
         debug_assert_eq!(self.pairs.len(), keyed_pairs.len());
         self.bonded.clear();
         self.bonded.resize(self.pairs.len(), false);
+        mark_used(self.pairs.history(), self.layout.width, &mut self.pair_touched);
         self.partitions.resize_with(parts, Partition::default);
         for (p, part) in self.partitions.iter_mut().enumerate() {
             part.grains = bounds[p]..bounds[p + 1];
@@ -596,6 +622,7 @@ impl ContactEngine {
             }
         }
         let wall_report = self.walls.merge(&wall_candidates);
+        mark_used(self.walls.history(), self.layout.width, &mut self.wall_touched);
         self.wall_material = self
             .walls
             .first()
@@ -638,16 +665,19 @@ impl ContactEngine {
         // split grains and pair history into the partitions' disjoint pieces
         let mut tasks = Vec::with_capacity(self.partitions.len());
         let (mut f_rest, mut t_rest, mut h_rest) = (&mut *force, &mut *torque, history);
+        let mut u_rest = &mut self.pair_touched[..];
         for part in self.partitions.iter_mut() {
             let (f, fr) = std::mem::take(&mut f_rest).split_at_mut(part.grains.len());
             let (t, tr) = std::mem::take(&mut t_rest).split_at_mut(part.grains.len());
             let (h, hr) = std::mem::take(&mut h_rest).split_at_mut(part.pairs.len() * layout.width);
+            let (u, ur) = std::mem::take(&mut u_rest).split_at_mut(part.pairs.len());
             f_rest = fr;
             t_rest = tr;
             h_rest = hr;
-            tasks.push((part, f, t, h));
+            u_rest = ur;
+            tasks.push((part, f, t, PairRows { history: h, touched: u }));
         }
-        let run = |(part, f, t, h): (&mut Partition, &mut [DVec3], &mut [DVec3], &mut [f64])| {
+        let run = |(part, f, t, rows): (&mut Partition, &mut [DVec3], &mut [DVec3], PairRows)| {
             let g0 = part.grains.start;
             for ((f, t), m) in f.iter_mut().zip(t.iter_mut()).zip(&mass[part.grains.clone()]) {
                 *f = gravity * *m;
@@ -666,7 +696,8 @@ impl ContactEngine {
                 model,
                 ctx,
                 layout,
-                h,
+                rows.history,
+                rows.touched,
                 |start, t| {
                     let r = p0 + start..p0 + start + t.len();
                     bodies.mark_touching(&first[r.clone()], &second[r.clone()], &bonded[r], t);
@@ -720,6 +751,7 @@ impl ContactEngine {
             ctx,
             layout,
             history,
+            &mut self.wall_touched,
             |start, t| bodies.mark_touching_walls(&grains[start..], &wall_of[start..], walls, t),
             |local, geometry| bodies.fill_walls(local, |k| (grains[k], wall_of[k], material[k]), walls, geometry),
             &mut self.wall_scratch,
@@ -767,6 +799,7 @@ impl ContactEngine {
             ctx,
             layout,
             &mut self.pairs.history().to_vec(),
+            &mut self.pair_touched.clone(),
             |start, t| {
                 let r = start..start + t.len();
                 bodies.mark_touching(&first[r.clone()], &second[r.clone()], &self.bonded[r], t);
@@ -784,6 +817,7 @@ impl ContactEngine {
             ctx,
             layout,
             &mut self.walls.history().to_vec(),
+            &mut self.wall_touched.clone(),
             |start, t| bodies.mark_touching_walls(&grains[start..], &wall_of[start..], walls, t),
             |local, geometry| {
                 let pair = |k: usize| (grains[k], wall_of[k], self.wall_material[k]);

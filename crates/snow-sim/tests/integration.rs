@@ -241,3 +241,68 @@ fn stability_monitor_stops_a_diverging_run_with_a_typed_error() {
     }
     assert!(observed < 10_000);
 }
+
+/// A contact's history is zero whenever its grains are apart, so that each
+/// touch starts afresh: two grains collide obliquely and separate, a third
+/// slides into a wall and leaves it, and at every step each candidate pair
+/// that does not overlap has an all-zero history row (the engine clears a
+/// row only when its pair has just separated, so this checks that
+/// bookkeeping). The rows must also have been non-zero in contact.
+#[test]
+fn history_is_zero_whenever_a_pair_is_apart() {
+    let t_c = std::f64::consts::PI * (0.5 * grain_mass() / KN).sqrt();
+    let grains = [
+        ParticleSpec::new(DVec3::new(2.0 * R, 3.0 * R, 3.0 * R), R).with_velocity(DVec3::new(0.05, 0.02, 0.0)),
+        ParticleSpec::new(DVec3::new(4.02 * R, 3.3 * R, 3.0 * R), R).with_velocity(DVec3::new(-0.05, 0.0, 0.0)),
+        ParticleSpec::new(DVec3::new(9.0 * R, 3.0 * R, 1.02 * R), R).with_velocity(DVec3::new(0.03, 0.0, -0.05)),
+    ];
+    let floor = Wall::new(DVec3::ZERO, DVec3::Z).expect("valid");
+    let mut sim = scene(
+        &grains,
+        material(917.0, 9e9, 0.3),
+        &[floor],
+        Box::new(snow_contact::normal::WaltonBraun::from_restitution(KN, 0.5).expect("valid")),
+        Box::new(CoulombSpring::new(2.0 / 7.0 * KN).expect("valid")),
+        t_c / 50.0,
+    );
+    let (mut apart_checked, mut seen_history) = (0, 0);
+    for _ in 0..5000 {
+        sim.step().expect("stable");
+        let p = sim.particles();
+        let pairs = sim.pairs();
+        for k in 0..pairs.len() {
+            let (i, j) = (pairs.first()[k] as usize, pairs.second()[k] as usize);
+            let apart = (p.position[j] - p.position[i]).length() > p.radius()[i] + p.radius()[j];
+            let row = pairs.history_of(k);
+            if apart {
+                assert!(row.iter().all(|&h| h == 0.0), "pair {k} apart with history {row:?}");
+                apart_checked += 1;
+            } else {
+                seen_history += usize::from(row.iter().any(|&h| h != 0.0));
+            }
+        }
+        let walls = sim.wall_pairs();
+        for k in 0..walls.len() {
+            let i = walls.first()[k] as usize;
+            let apart = floor.distance(p.position[i]) > p.radius()[i];
+            let row = walls.history_of(k);
+            if apart {
+                assert!(
+                    row.iter().all(|&h| h == 0.0),
+                    "wall pair {k} apart with history {row:?}"
+                );
+                apart_checked += 1;
+            } else {
+                seen_history += usize::from(row.iter().any(|&h| h != 0.0));
+            }
+        }
+    }
+    assert!(
+        seen_history > 20,
+        "the contacts must have built up history ({seen_history} steps)"
+    );
+    assert!(
+        apart_checked > 100,
+        "separated candidates must have been checked ({apart_checked})"
+    );
+}
