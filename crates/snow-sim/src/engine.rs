@@ -157,20 +157,20 @@ fn process_pairs(
     for start in (0..n).step_by(CHUNK) {
         let len = CHUNK.min(n - start);
         touching(start, &mut flags[..len]);
-        let rows = history[start * width..(start + len) * width].chunks_exact_mut(width);
         let was = &mut touched[start..start + len];
         // about half the candidates touch, in no order a branch predictor
         // can follow: this loop has no branch on `t`
-        for (c, ((row, &t), was)) in rows.zip(&flags[..len]).zip(was).enumerate() {
-            local[m.min(BATCH + CHUNK - 1)] = (start + c) as u32;
+        for (c, (&t, was)) in flags[..len].iter().zip(was).enumerate() {
+            let k = start + c;
+            local[m.min(BATCH + CHUNK - 1)] = k as u32;
             m += usize::from(t);
             // the history of a pair apart is zero; only a pair that has
             // just separated needs clearing, a rare and so predictable
-            // case, and the rows of the others are not read at all
-            // one comparison, so that the compiler branches once, on the
-            // rare outcome, not on `was` and `t` in turn
+            // case, and the rows of the others are not read at all (one
+            // comparison, so that the compiler branches once, on the rare
+            // outcome, not on `was` and `t` in turn)
             if u8::from(*was) > u8::from(t) {
-                row.fill(0.0);
+                history[k * width..(k + 1) * width].fill(0.0);
             }
             *was = t;
         }
