@@ -12,7 +12,7 @@
 use glam::DVec3;
 
 use crate::geometry::ContactGeometry;
-use crate::law::{NormalForce, PairForce, TangentialForce};
+use crate::law::{NormalForce, TangentialForce};
 
 /// Contacts per batch.
 pub const BATCH: usize = 64;
@@ -243,49 +243,6 @@ impl TangentialBatch {
         set3(&mut self.force, k, f.force);
         self.energy[k] = f.energy;
         self.sliding[k] = f.sliding;
-    }
-}
-
-/// Forces and torques of a batch, as the engine applies them: the fields
-/// of [`PairForce`], one array each.
-#[derive(Debug, Clone)]
-pub struct PairForceBatch {
-    /// Force on j, N.
-    pub force: VectorLanes,
-    /// Torque on i, N m.
-    pub torque_first: VectorLanes,
-    /// Torque on j, N m.
-    pub torque_second: VectorLanes,
-}
-
-impl Default for PairForceBatch {
-    fn default() -> Self {
-        let z = [[0.0; BATCH]; 3];
-        Self {
-            force: z,
-            torque_first: z,
-            torque_second: z,
-        }
-    }
-}
-
-impl PairForceBatch {
-    /// Force and torques of contact `k`.
-    #[inline(always)]
-    pub fn get(&self, k: usize) -> PairForce {
-        PairForce {
-            force: get3(&self.force, k),
-            torque_first: get3(&self.torque_first, k),
-            torque_second: get3(&self.torque_second, k),
-        }
-    }
-
-    /// Sets contact `k`.
-    #[inline(always)]
-    pub fn set(&mut self, k: usize, f: &PairForce) {
-        set3(&mut self.force, k, f.force);
-        set3(&mut self.torque_first, k, f.torque_first);
-        set3(&mut self.torque_second, k, f.torque_second);
     }
 }
 

@@ -5,7 +5,7 @@ use std::fmt::Debug;
 use glam::DVec3;
 use snow_core::{HistoryField, MaterialTable, ParamError, StepContext};
 
-use crate::batch::{for_each_lane, GeometryBatch, Lanes, NormalBatch, PairForceBatch, TangentialBatch};
+use crate::batch::{for_each_lane, GeometryBatch, Lanes, NormalBatch, TangentialBatch};
 use crate::geometry::ContactGeometry;
 
 /// What a normal law returns for one contact.
@@ -290,33 +290,74 @@ impl ContactModel {
 
     /// Forces of a batch of touching contacts: one virtual call per sub-law.
     /// `normal_history` and `tangential_history` hold each law's history,
-    /// one array per field. Writes the force and torques of each contact
-    /// into `out` and returns the elastic energy stored in the batch, J.
-    pub fn evaluate(
+    /// one array per field. The result holds what the laws returned and
+    /// gives each contact's force and torques ([`BatchForces::pair_force`]).
+    pub fn evaluate<'a>(
         &self,
-        geometry: &GeometryBatch,
+        geometry: &'a GeometryBatch,
         normal_history: &mut [Lanes],
         tangential_history: &mut [Lanes],
         ctx: &StepContext,
-        scratch: &mut ContactScratch,
-        out: &mut PairForceBatch,
-    ) -> f64 {
+        scratch: &'a mut ContactScratch,
+    ) -> BatchForces<'a> {
         let normal = &mut *scratch.normal;
         let tangential = &mut *scratch.tangential;
         self.normal.force_batch(geometry, normal_history, ctx, normal);
         self.tangential
             .force_batch(geometry, normal, tangential_history, ctx, tangential);
-        let n = geometry.len();
-        for k in 0..n {
-            let f = PairForce::from_parts(
-                geometry.normal_of(k),
-                [geometry.lever[0][k], geometry.lever[1][k]],
-                normal.force[k],
-                DVec3::new(tangential.force[0][k], tangential.force[1][k], tangential.force[2][k]),
-            );
-            out.set(k, &f);
+        BatchForces {
+            geometry,
+            normal,
+            tangential,
         }
-        // a separate loop: an ordered sum would keep the one above scalar
-        (0..n).map(|k| normal.energy[k] + tangential.energy[k]).sum()
+    }
+}
+
+/// What the laws of a [`ContactModel`] returned for a batch of contacts.
+#[derive(Debug, Clone, Copy)]
+pub struct BatchForces<'a> {
+    geometry: &'a GeometryBatch,
+    normal: &'a NormalBatch,
+    tangential: &'a TangentialBatch,
+}
+
+impl BatchForces<'_> {
+    /// Number of contacts.
+    pub fn len(&self) -> usize {
+        self.geometry.len()
+    }
+
+    /// True if the batch is empty.
+    pub fn is_empty(&self) -> bool {
+        self.geometry.is_empty()
+    }
+
+    /// The normal law's results.
+    pub fn normal(&self) -> &NormalBatch {
+        self.normal
+    }
+
+    /// The tangential law's results.
+    pub fn tangential(&self) -> &TangentialBatch {
+        self.tangential
+    }
+
+    /// Force and torques of contact `k` ([`PairForce::at_contact`]).
+    #[inline(always)]
+    pub fn pair_force(&self, k: usize) -> PairForce {
+        let (g, t) = (self.geometry, &self.tangential.force);
+        PairForce::from_parts(
+            g.normal_of(k),
+            [g.lever[0][k], g.lever[1][k]],
+            self.normal.force[k],
+            DVec3::new(t[0][k], t[1][k], t[2][k]),
+        )
+    }
+
+    /// Elastic energy stored in the batch's contacts, J.
+    pub fn stored_energy(&self) -> f64 {
+        (0..self.len())
+            .map(|k| self.normal.energy[k] + self.tangential.energy[k])
+            .sum()
     }
 }

@@ -20,9 +20,7 @@
 use glam::DVec3;
 use rayon::prelude::*;
 use snow_bond::ContactState;
-use snow_contact::{
-    Body, ContactGeometry, ContactModel, ContactScratch, GeometryBatch, Lanes, PairForce, PairForceBatch, BATCH,
-};
+use snow_contact::{Body, ContactGeometry, ContactModel, ContactScratch, GeometryBatch, Lanes, PairForce, BATCH};
 use snow_core::{
     KinematicsMut, MaterialTable, MergeReport, MotionKind, NeighbourGrid, PairKey, PairStore, Particles, StepContext,
     Wall,
@@ -99,7 +97,6 @@ struct BatchScratch {
     geometry: Box<GeometryBatch>,
     normal_history: Vec<Lanes>,
     tangential_history: Vec<Lanes>,
-    out: Box<PairForceBatch>,
     contact: ContactScratch,
 }
 
@@ -240,14 +237,14 @@ fn evaluate_batch(
     let geometry = &mut *scratch.geometry;
     fill(local, geometry);
     geometry.set_len(local.len());
-    stats.energy += model.evaluate(
+    let forces = model.evaluate(
         geometry,
         &mut scratch.normal_history,
         &mut scratch.tangential_history,
         ctx,
         &mut scratch.contact,
-        &mut scratch.out,
     );
+    stats.energy += forces.stored_energy();
     stats.active += local.len();
     for (a, &k) in local.iter().enumerate() {
         let k = k as usize;
@@ -268,7 +265,7 @@ fn evaluate_batch(
             stats.worst_ratio = overlap / radius;
             stats.worst_local = k;
         }
-        sink(k, &scratch.out.get(a));
+        sink(k, &forces.pair_force(a));
     }
 }
 
