@@ -54,22 +54,15 @@ fn each_grain(k: KinematicsMut<'_>, f: impl Fn(Grain<'_>, DVec3, DVec3, f64, f64
         ..
     } = k;
     let run = |x: &mut [DVec3], v: &mut [DVec3], w: &mut [DVec3], q: &mut [DQuat], base: usize| {
-        for (i, (((x, v), w), q)) in x
-            .iter_mut()
-            .zip(v.iter_mut())
-            .zip(w.iter_mut())
-            .zip(q.iter_mut())
-            .enumerate()
-        {
-            let j = base + i;
-            f(
-                Grain { x, v, w, q },
-                force[j],
-                torque[j],
-                inv_mass[j],
-                inv_inertia[j],
-                motion[j],
-            );
+        // the read-only arrays cut to the same range (the particle store
+        // keeps all its arrays one length): no index checks per grain
+        let r = base..base + x.len();
+        let (force, torque) = (&force[r.clone()], &torque[r.clone()]);
+        let (inv_mass, inv_inertia, motion) = (&inv_mass[r.clone()], &inv_inertia[r.clone()], &motion[r]);
+        let loads = force.iter().zip(torque).zip(inv_mass).zip(inv_inertia).zip(motion);
+        let states = x.iter_mut().zip(v.iter_mut()).zip(w.iter_mut()).zip(q.iter_mut());
+        for ((((x, v), w), q), ((((f_i, t_i), im), ii), mo)) in states.zip(loads) {
+            f(Grain { x, v, w, q }, *f_i, *t_i, *im, *ii, *mo);
         }
     };
     #[cfg(feature = "parallel")]
