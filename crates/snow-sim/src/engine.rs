@@ -406,7 +406,13 @@ struct Foreign {
 struct Partition {
     grains: std::ops::Range<usize>,
     pairs: std::ops::Range<usize>,
-    foreign: Vec<Foreign>,
+    /// The grain–wall pairs of the partition's grains.
+    walls: std::ops::Range<usize>,
+    /// Contributions to the grains of each partition other than this one
+    /// (indexed by the receiving partition).
+    foreign: Vec<Vec<Foreign>>,
+    /// Force of the partition's grains on each wall, N.
+    wall_force: Vec<DVec3>,
     scratch: ChunkScratch,
     stats: ForceStats,
 }
@@ -427,7 +433,6 @@ pub(crate) struct ContactEngine {
     /// The same for the grain–wall pairs.
     wall_touched: Vec<bool>,
     partitions: Vec<Partition>,
-    wall_scratch: ChunkScratch,
     candidates: Vec<[u32; 2]>,
 }
 
@@ -453,7 +458,6 @@ impl ContactEngine {
             pair_touched: Vec::new(),
             wall_touched: Vec::new(),
             partitions: Vec::new(),
-            wall_scratch: ChunkScratch::default(),
             candidates: Vec::new(),
         }
     }
@@ -618,6 +622,14 @@ impl ContactEngine {
                 }
             }
         }
+        // by the partition of the grain, which computes them
+        wall_candidates.sort_by_key(|c| owner(c.1));
+        let mut start = 0;
+        for (p, part) in self.partitions.iter_mut().enumerate() {
+            let end = start + wall_candidates[start..].partition_point(|c| owner(c.1) <= p);
+            part.walls = start..end;
+            start = end;
+        }
         let wall_report = self.walls.merge(&wall_candidates);
         mark_used(self.walls.history(), self.layout.width, &mut self.wall_touched);
         self.wall_material = self
@@ -659,32 +671,49 @@ impl ContactEngine {
         let material = &self.pair_material;
         let bonded = &self.bonded;
 
-        // split grains and pair history into the partitions' disjoint pieces
-        let mut tasks = Vec::with_capacity(self.partitions.len());
-        let (mut f_rest, mut t_rest, mut h_rest) = (&mut *force, &mut *torque, history);
-        let mut u_rest = &mut self.pair_touched[..];
+        let (_, grains, wall_of, wall_history) = self.walls.split_mut();
+        let wall_material = &self.wall_material;
+        let parts = self.partitions.len();
+        // partition p owns the grains ends[p - 1]..ends[p]
+        let ends: Vec<usize> = self.partitions.iter().map(|p| p.grains.end).collect();
+        let owner_of = |g: usize| ends.partition_point(|&e| e <= g);
+
+        // split grains, pair and wall histories into the partitions' pieces
+        let mut tasks = Vec::with_capacity(parts);
+        let (mut f_rest, mut t_rest) = (&mut *force, &mut *torque);
+        let (mut h_rest, mut u_rest) = (history, &mut self.pair_touched[..]);
+        let (mut wh_rest, mut wu_rest) = (wall_history, &mut self.wall_touched[..]);
         for part in self.partitions.iter_mut() {
             let (f, fr) = std::mem::take(&mut f_rest).split_at_mut(part.grains.len());
             let (t, tr) = std::mem::take(&mut t_rest).split_at_mut(part.grains.len());
             let (h, hr) = std::mem::take(&mut h_rest).split_at_mut(part.pairs.len() * layout.width);
             let (u, ur) = std::mem::take(&mut u_rest).split_at_mut(part.pairs.len());
-            f_rest = fr;
-            t_rest = tr;
-            h_rest = hr;
-            u_rest = ur;
-            tasks.push((part, f, t, PairRows { history: h, touched: u }));
+            let (wh, whr) = std::mem::take(&mut wh_rest).split_at_mut(part.walls.len() * layout.width);
+            let (wu, wur) = std::mem::take(&mut wu_rest).split_at_mut(part.walls.len());
+            (f_rest, t_rest, h_rest, u_rest, wh_rest, wu_rest) = (fr, tr, hr, ur, whr, wur);
+            let pairs = PairRows { history: h, touched: u };
+            let wall_rows = PairRows {
+                history: wh,
+                touched: wu,
+            };
+            tasks.push((part, f, t, pairs, wall_rows));
         }
-        let run = |(part, f, t, rows): (&mut Partition, &mut [DVec3], &mut [DVec3], PairRows)| {
+        // phase 1: each partition its grain pairs and grain–wall pairs
+        let run = |(part, f, t, pairs, wall_rows): (&mut Partition, &mut [DVec3], &mut [DVec3], PairRows, PairRows)| {
             let g0 = part.grains.start;
             for ((f, t), m) in f.iter_mut().zip(t.iter_mut()).zip(&mass[part.grains.clone()]) {
                 *f = gravity * *m;
                 *t = DVec3::ZERO;
             }
-            part.foreign.clear();
+            part.foreign.resize_with(parts, Vec::new);
+            part.foreign.iter_mut().for_each(Vec::clear);
+            part.wall_force.clear();
+            part.wall_force.resize(walls.len(), DVec3::ZERO);
             part.stats = ForceStats::default();
-            let (own, p0) = (part.grains.clone(), part.pairs.start);
+            let (own, p0, w0) = (part.grains.clone(), part.pairs.start, part.walls.start);
             let Partition {
                 foreign,
+                wall_force,
                 scratch,
                 stats,
                 ..
@@ -693,8 +722,8 @@ impl ContactEngine {
                 model,
                 ctx,
                 layout,
-                rows.history,
-                rows.touched,
+                pairs.history,
+                pairs.touched,
                 |start, t| {
                     let r = p0 + start..p0 + start + t.len();
                     bodies.mark_touching(&first[r.clone()], &second[r.clone()], &bonded[r], t);
@@ -711,7 +740,7 @@ impl ContactEngine {
                             f[g as usize - g0] += df;
                             t[g as usize - g0] += dt;
                         } else {
-                            foreign.push(Foreign {
+                            foreign[owner_of(g as usize)].push(Foreign {
                                 grain: g,
                                 force: df,
                                 torque: dt,
@@ -724,44 +753,70 @@ impl ContactEngine {
             if s.active > 0 {
                 stats.add(&s, first[p0 + s.worst_local]);
             }
+            // the grain of a grain–wall pair is always the partition's own
+            let wr = w0..w0 + wall_rows.touched.len();
+            let (wg, ww) = (&grains[wr.clone()], &wall_of[wr]);
+            let s = process_pairs(
+                model,
+                ctx,
+                layout,
+                wall_rows.history,
+                wall_rows.touched,
+                |start, t| bodies.mark_touching_walls(&wg[start..], &ww[start..], walls, t),
+                |local, geometry| {
+                    let pair = |k: usize| (wg[k], ww[k], wall_material[w0 + k]);
+                    bodies.fill_walls(local, pair, walls, geometry);
+                },
+                scratch,
+                |k, pf| {
+                    let i = wg[k] as usize - g0;
+                    f[i] -= pf.force;
+                    t[i] += pf.torque_first;
+                    wall_force[ww[k] as usize] += pf.force;
+                },
+            );
+            stats.wall_contacts += s.active;
+            if s.active > 0 {
+                stats.add(&s, wg[s.worst_local]);
+            }
         };
-        if rayon::current_num_threads() > 1 && tasks.len() > 1 {
+        let parallel = rayon::current_num_threads() > 1 && parts > 1;
+        if parallel {
             tasks.into_par_iter().for_each(run);
         } else {
             tasks.into_iter().for_each(run);
         }
 
+        // phase 2: each partition adds what the others owe its grains, in
+        // partition order
+        let partitions = &self.partitions;
+        let mut receivers = Vec::with_capacity(parts);
+        let (mut f_rest, mut t_rest) = (&mut *force, &mut *torque);
+        for (p, part) in partitions.iter().enumerate() {
+            let (f, fr) = std::mem::take(&mut f_rest).split_at_mut(part.grains.len());
+            let (t, tr) = std::mem::take(&mut t_rest).split_at_mut(part.grains.len());
+            (f_rest, t_rest) = (fr, tr);
+            receivers.push((p, part.grains.start, f, t));
+        }
+        let receive = |(p, g0, f, t): (usize, usize, &mut [DVec3], &mut [DVec3])| {
+            for sender in partitions {
+                for c in sender.foreign.get(p).into_iter().flatten() {
+                    f[c.grain as usize - g0] += c.force;
+                    t[c.grain as usize - g0] += c.torque;
+                }
+            }
+        };
+        if parallel {
+            receivers.into_par_iter().for_each(receive);
+        } else {
+            receivers.into_iter().for_each(receive);
+        }
         let mut stats = ForceStats::default();
-        for part in &self.partitions {
-            for c in &part.foreign {
-                force[c.grain as usize] += c.force;
-                torque[c.grain as usize] += c.torque;
+        for part in partitions {
+            for (total, f) in wall_force.iter_mut().zip(&part.wall_force) {
+                *total += *f;
             }
             stats.merge(&part.stats);
-        }
-
-        // walls: few contacts, always in store order on this thread
-        let (_, grains, wall_of, history) = self.walls.split_mut();
-        let material = &self.wall_material;
-        let s = process_pairs(
-            model,
-            ctx,
-            layout,
-            history,
-            &mut self.wall_touched,
-            |start, t| bodies.mark_touching_walls(&grains[start..], &wall_of[start..], walls, t),
-            |local, geometry| bodies.fill_walls(local, |k| (grains[k], wall_of[k], material[k]), walls, geometry),
-            &mut self.wall_scratch,
-            |k, pf| {
-                let i = grains[k] as usize;
-                force[i] -= pf.force;
-                torque[i] += pf.torque_first;
-                wall_force[wall_of[k] as usize] += pf.force;
-            },
-        );
-        stats.wall_contacts += s.active;
-        if s.active > 0 {
-            stats.add(&s, grains[s.worst_local]);
         }
         stats
     }
