@@ -171,21 +171,23 @@ fn process_pairs(
             }
             *was = t;
         }
-        if m >= BATCH {
+        let mut done = 0;
+        while m - done >= BATCH {
             evaluate_batch(
                 model,
                 ctx,
                 layout,
                 history,
-                &local[..BATCH],
+                &local[done..done + BATCH],
                 &mut fill,
                 batch,
                 &mut sink,
                 &mut stats,
             );
-            local.copy_within(BATCH..m, 0);
-            m -= BATCH;
+            done += BATCH;
         }
+        local.copy_within(done..m, 0);
+        m -= done;
     }
     if m > 0 {
         evaluate_batch(
