@@ -5,7 +5,7 @@ use snow_core::{HistoryField, MaterialTable, ParamError, StepContext};
 use crate::batch::{GeometryBatch, Lanes, NormalBatch, TangentialBatch};
 use crate::geometry::ContactGeometry;
 use crate::law::{NormalForce, StiffnessQuery, TangentialForce, TangentialLaw};
-use crate::tangential::{spring_with_coulomb_limit, SpringStep};
+use crate::tangential::{spring_batch, spring_with_coulomb_limit, SpringStep};
 
 const FIELDS: [HistoryField; 3] = [
     HistoryField::new("spring_x", "m"),
@@ -85,21 +85,17 @@ impl CoulombSpring {
         out: &mut TangentialBatch,
         mu: impl Fn(usize) -> f64,
     ) {
-        let [hx, hy, hz] = h else {
-            return;
-        };
-        for k in 0..g.len() {
-            let s = self.kernel(
+        spring_batch(g, h, out, |k, spring| {
+            let limit = mu(k) * n.force[k];
+            self.kernel(
                 g.normal_of(k),
                 g.tangential_velocity_of(k),
                 g.effective_mass[k],
-                mu(k) * n.force[k],
-                DVec3::new(hx[k], hy[k], hz[k]),
+                limit,
+                spring,
                 dt,
-            );
-            (hx[k], hy[k], hz[k]) = (s.spring.x, s.spring.y, s.spring.z);
-            out.set(k, &s.force);
-        }
+            )
+        });
     }
 }
 

@@ -6,7 +6,7 @@ use crate::batch::{GeometryBatch, Lanes, NormalBatch, TangentialBatch};
 use crate::geometry::ContactGeometry;
 use crate::law::{NormalForce, StiffnessQuery, TangentialForce, TangentialLaw};
 use crate::normal::damping_ratio;
-use crate::tangential::{spring_with_coulomb_limit, SpringStep};
+use crate::tangential::{spring_batch, spring_with_coulomb_limit, SpringStep};
 
 const FIELDS: [HistoryField; 3] = [
     HistoryField::new("spring_x", "m"),
@@ -125,11 +125,8 @@ impl TangentialLaw for Mindlin {
         ctx: &StepContext,
         out: &mut TangentialBatch,
     ) {
-        let [hx, hy, hz] = h else {
-            return;
-        };
-        for k in 0..g.len() {
-            let s = self.kernel(
+        spring_batch(g, h, out, |k, spring| {
+            self.kernel(
                 g.normal_of(k),
                 g.tangential_velocity_of(k),
                 g.overlap[k],
@@ -137,11 +134,9 @@ impl TangentialLaw for Mindlin {
                 g.effective_mass[k],
                 g.material_pair[k],
                 n.force[k],
-                DVec3::new(hx[k], hy[k], hz[k]),
+                spring,
                 ctx.dt,
-            );
-            (hx[k], hy[k], hz[k]) = (s.spring.x, s.spring.y, s.spring.z);
-            out.set(k, &s.force);
-        }
+            )
+        });
     }
 }

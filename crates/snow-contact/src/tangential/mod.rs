@@ -11,6 +11,7 @@ pub use walton_braun_friction::WaltonBraunFriction;
 use glam::DVec3;
 use snow_core::MaterialTable;
 
+use crate::batch::{GeometryBatch, Lanes, TangentialBatch};
 use crate::law::TangentialForce;
 
 /// Friction coefficient of every material pair: `fixed` if given, else the
@@ -83,5 +84,25 @@ pub(crate) fn spring_with_coulomb_limit(
             sliding,
         },
         spring,
+    }
+}
+
+/// The batch loop of a law whose history is one stored spring (x, y, z):
+/// `step(k, spring)` gives contact k's step from its stored spring; the new
+/// spring is written back and the force into `out`.
+#[inline(always)]
+pub(crate) fn spring_batch(
+    g: &GeometryBatch,
+    history: &mut [Lanes],
+    out: &mut TangentialBatch,
+    step: impl Fn(usize, DVec3) -> SpringStep,
+) {
+    let [hx, hy, hz] = history else {
+        return;
+    };
+    for k in 0..g.len() {
+        let s = step(k, DVec3::new(hx[k], hy[k], hz[k]));
+        (hx[k], hy[k], hz[k]) = (s.spring.x, s.spring.y, s.spring.z);
+        out.set(k, &s.force);
     }
 }
