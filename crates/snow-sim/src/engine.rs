@@ -1,21 +1,23 @@
 //! Contact bookkeeping and force computation: the calculate and
 //! consolidate halves of the step.
 //!
-//! Pairs are processed in chunks of [`CHUNK`] candidates. For each chunk the
-//! touching pairs are gathered (geometry plus a compact copy of each law's
-//! history), the contact model is called once per sub-law, and the history
-//! is written back.
+//! Candidates are tested in chunks of [`CHUNK`]; the touching ones are
+//! collected into batches of [`BATCH`] contacts (geometry and each law's
+//! history as structures of arrays), the contact model is called once per
+//! sub-law and batch, and the history is written back ([`process_pairs`]).
 //!
 //! Determinism without atomics: the grains are split into a fixed number of
 //! partitions (contiguous index ranges, chosen from the grain count only,
 //! never from the thread count), and every pair belongs to the partition of
-//! its lower-index member. Partitions run in parallel; each adds its pairs'
-//! forces directly to the grains it owns, in pair order, and queues the
-//! contributions to grains of other partitions. The queues are then applied
-//! in partition order. Every grain therefore receives the same additions in
-//! the same order whatever the number of threads, so trajectories are
-//! bitwise identical for 1, 2 or any number of threads. Grains are kept in
-//! cell order, so partitions are spatial slabs and few pairs cross them.
+//! its lower-index member (a grain–wall pair to that of its grain).
+//! Partitions run in parallel; each adds its pairs' forces directly to the
+//! grains it owns, in pair order, and queues the contributions to grains of
+//! other partitions, one queue per receiver. Then each partition adds what
+//! is queued for it, sender by sender in partition order. Every grain
+//! therefore receives the same additions in the same order whatever the
+//! number of threads, so trajectories are bitwise identical for 1, 2 or any
+//! number of threads. Grains are kept in cell order, so partitions are
+//! spatial slabs and few pairs cross them.
 
 use glam::DVec3;
 use rayon::prelude::*;
@@ -116,7 +118,8 @@ struct Layout {
 ///
 /// 1. chunk by chunk, `touching(start, flags)` marks which of the
 ///    candidates `start..start + flags.len()` touch (a few operations
-///    each); the history of the others is cleared;
+///    each); the history of a candidate that has just separated (it
+///    touched at the last pass, `touched[k]`) is cleared;
 /// 2. the touching candidates are collected into batches of [`BATCH`];
 ///    for each, `fill(local, geometry)` writes the kinematics of the
 ///    candidates `local` into lanes `0..local.len()`, and their history is
@@ -283,8 +286,7 @@ struct Bodies<'a> {
 
 impl<'a> Bodies<'a> {
     /// The view of grains with these states (slices of one length, the
-    /// grain count; cut to the shortest otherwise). Equal lengths let one
-    /// bounds check serve all five loads of a grain.
+    /// grain count; cut to the shortest otherwise).
     fn new(
         position: &'a [DVec3],
         velocity: &'a [DVec3],
@@ -346,9 +348,7 @@ impl<'a> Bodies<'a> {
             geometry.write(a, &g);
         }
     }
-}
 
-impl Bodies<'_> {
     /// Sets `touching[k]` for the grains `grains[k]` that overlap wall
     /// `wall_of[k]`.
     #[inline(always)]
@@ -369,7 +369,7 @@ impl Bodies<'_> {
         walls: &[Wall],
         geometry: &mut GeometryBatch,
     ) {
-        for (a, &k) in local.iter().enumerate().take(CHUNK) {
+        for (a, &k) in local.iter().enumerate().take(BATCH) {
             let (i, w, material) = pair(k as usize);
             let g = ContactGeometry::touching_wall(&self.get(i as usize), &walls[w as usize], material);
             geometry.write(a, &g);
