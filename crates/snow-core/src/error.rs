@@ -67,34 +67,34 @@ pub fn check_finite_vec(field: &'static str, v: glam::DVec3) -> Result<glam::DVe
     }
 }
 
-/// Checks that `value` is finite and strictly positive.
-pub fn check_positive(field: &'static str, value: f64, unit: &'static str) -> Result<f64, ParamError> {
-    check_finite(field, value)?;
-    if value > 0.0 {
+/// `Ok(value)` if `ok`, else the error that `value` lies outside `valid`.
+fn within(
+    field: &'static str,
+    value: f64,
+    ok: bool,
+    unit: &'static str,
+    valid: &'static str,
+) -> Result<f64, ParamError> {
+    if ok {
         Ok(value)
     } else {
         Err(ParamError::OutOfRange {
             field,
             value,
             unit,
-            valid: "(0, inf)",
+            valid,
         })
     }
 }
 
+/// Checks that `value` is finite and strictly positive.
+pub fn check_positive(field: &'static str, value: f64, unit: &'static str) -> Result<f64, ParamError> {
+    within(field, check_finite(field, value)?, value > 0.0, unit, "(0, inf)")
+}
+
 /// Checks that `value` is finite and not negative.
 pub fn check_non_negative(field: &'static str, value: f64, unit: &'static str) -> Result<f64, ParamError> {
-    check_finite(field, value)?;
-    if value >= 0.0 {
-        Ok(value)
-    } else {
-        Err(ParamError::OutOfRange {
-            field,
-            value,
-            unit,
-            valid: "[0, inf)",
-        })
-    }
+    within(field, check_finite(field, value)?, value >= 0.0, unit, "[0, inf)")
 }
 
 /// Checks that `lo < value < hi` (open interval); `valid` is the printed range.
@@ -106,17 +106,13 @@ pub fn check_open(
     unit: &'static str,
     valid: &'static str,
 ) -> Result<f64, ParamError> {
-    check_finite(field, value)?;
-    if value > lo && value < hi {
-        Ok(value)
-    } else {
-        Err(ParamError::OutOfRange {
-            field,
-            value,
-            unit,
-            valid,
-        })
-    }
+    within(
+        field,
+        check_finite(field, value)?,
+        value > lo && value < hi,
+        unit,
+        valid,
+    )
 }
 
 /// Checks that `lo <= value <= hi` (closed interval).
@@ -128,17 +124,13 @@ pub fn check_closed(
     unit: &'static str,
     valid: &'static str,
 ) -> Result<f64, ParamError> {
-    check_finite(field, value)?;
-    if value >= lo && value <= hi {
-        Ok(value)
-    } else {
-        Err(ParamError::OutOfRange {
-            field,
-            value,
-            unit,
-            valid,
-        })
-    }
+    within(
+        field,
+        check_finite(field, value)?,
+        value >= lo && value <= hi,
+        unit,
+        valid,
+    )
 }
 
 /// Checks that `lo < value <= hi` (half-open interval).
@@ -150,15 +142,11 @@ pub fn check_half_open(
     unit: &'static str,
     valid: &'static str,
 ) -> Result<f64, ParamError> {
-    check_finite(field, value)?;
-    if value > lo && value <= hi {
-        Ok(value)
-    } else {
-        Err(ParamError::OutOfRange {
-            field,
-            value,
-            unit,
-            valid,
-        })
-    }
+    within(
+        field,
+        check_finite(field, value)?,
+        value > lo && value <= hi,
+        unit,
+        valid,
+    )
 }
