@@ -230,13 +230,16 @@ fn evaluate_batch(
     } = layout;
     scratch.normal_history.resize(wn, [0.0; BATCH]);
     scratch.tangential_history.resize(wt, [0.0; BATCH]);
-    for (a, &k) in local.iter().enumerate() {
-        let row = &history[k as usize * width..(k as usize + 1) * width];
-        for (h, v) in scratch.normal_history.iter_mut().zip(&row[..wn]) {
-            h[a] = *v;
-        }
-        for (h, v) in scratch.tangential_history.iter_mut().zip(&row[wn..wn + wt]) {
-            h[a] = *v;
+    // field by field: the inner loops have a fixed trip count and no
+    // per-contact slicing
+    let local = &local[..local.len().min(BATCH)];
+    let fields = scratch
+        .normal_history
+        .iter_mut()
+        .chain(scratch.tangential_history.iter_mut());
+    for (f, lanes) in fields.enumerate() {
+        for (h, &k) in lanes.iter_mut().zip(local) {
+            *h = history[k as usize * width + f];
         }
     }
     let geometry = &mut *scratch.geometry;
@@ -251,19 +254,20 @@ fn evaluate_batch(
     );
     stats.energy += forces.stored_energy();
     stats.active += local.len();
+    let fields = scratch.normal_history.iter().chain(&scratch.tangential_history);
+    for (f, lanes) in fields.enumerate() {
+        for (h, &k) in lanes.iter().zip(local) {
+            history[k as usize * width + f] = *h;
+        }
+    }
+    if let Some(age) = layout.age {
+        for &k in local {
+            // waiting times run S times faster under time scaling
+            history[k as usize * width + age] += ctx.rate_dt();
+        }
+    }
     for (a, &k) in local.iter().enumerate() {
         let k = k as usize;
-        let row = &mut history[k * width..(k + 1) * width];
-        if let Some(age) = layout.age {
-            // waiting times run S times faster under time scaling
-            row[age] += ctx.rate_dt();
-        }
-        for (v, h) in row[..wn].iter_mut().zip(&scratch.normal_history) {
-            *v = h[a];
-        }
-        for (v, h) in row[wn..wn + wt].iter_mut().zip(&scratch.tangential_history) {
-            *v = h[a];
-        }
         // overlap / R* > worst, without a division per contact
         let (overlap, radius) = (geometry.overlap[a], geometry.effective_radius[a]);
         if overlap > stats.worst_ratio * radius {
