@@ -97,8 +97,8 @@ struct ChunkScratch {
 #[derive(Debug, Default)]
 struct BatchScratch {
     geometry: Box<GeometryBatch>,
-    normal_history: Vec<Lanes>,
-    tangential_history: Vec<Lanes>,
+    /// The normal law's history fields, then the tangential law's.
+    history: Vec<Lanes>,
     contact: ContactScratch,
 }
 
@@ -121,9 +121,8 @@ struct Layout {
 ///    each); the history of a candidate that has just separated (it
 ///    touched at the last pass, `touched[k]`) is cleared;
 /// 2. the touching candidates are collected into batches of [`BATCH`];
-///    for each, `fill(local, geometry)` writes the kinematics of the
-///    candidates `local` into lanes `0..local.len()`, and their history is
-///    gathered one array per field;
+///    for each candidate k in lane a, its history is gathered (one array
+///    per field) and `fill(a, k, geometry)` writes its kinematics;
 /// 3. the contact model runs on the batch, the history is written back,
 ///    and `sink(k, force)` receives the force of each candidate in order.
 ///
@@ -138,7 +137,7 @@ fn process_pairs(
     history: &mut [f64],
     touched: &mut [bool],
     mut touching: impl FnMut(usize, &mut [bool]),
-    mut fill: impl FnMut(&[u32], &mut GeometryBatch),
+    mut fill: impl FnMut(usize, usize, &mut GeometryBatch),
     scratch: &mut ChunkScratch,
     mut sink: impl FnMut(usize, &PairForce),
 ) -> ChunkStats {
@@ -217,7 +216,7 @@ fn evaluate_batch(
     layout: Layout,
     history: &mut [f64],
     local: &[u32],
-    fill: &mut impl FnMut(&[u32], &mut GeometryBatch),
+    fill: &mut impl FnMut(usize, usize, &mut GeometryBatch),
     scratch: &mut BatchScratch,
     sink: &mut impl FnMut(usize, &PairForce),
     stats: &mut ChunkStats,
@@ -228,34 +227,25 @@ fn evaluate_batch(
         tangential: wt,
         ..
     } = layout;
-    scratch.normal_history.resize(wn, [0.0; BATCH]);
-    scratch.tangential_history.resize(wt, [0.0; BATCH]);
-    // field by field: the inner loops have a fixed trip count and no
-    // per-contact slicing
+    scratch.history.resize(wn + wt, [0.0; BATCH]);
     let local = &local[..local.len().min(BATCH)];
-    let fields = scratch
-        .normal_history
-        .iter_mut()
-        .chain(scratch.tangential_history.iter_mut());
-    for (f, lanes) in fields.enumerate() {
-        for (h, &k) in lanes.iter_mut().zip(local) {
-            *h = history[k as usize * width + f];
-        }
-    }
     let geometry = &mut *scratch.geometry;
-    fill(local, geometry);
+    // one loop gathers each contact's history and computes its geometry,
+    // so that the loads of the history rows overlap with the arithmetic
+    for (a, &k) in local.iter().enumerate() {
+        let row = &history[k as usize * width..][..wn + wt];
+        for (h, v) in scratch.history.iter_mut().zip(row) {
+            h[a] = *v;
+        }
+        fill(a, k as usize, geometry);
+    }
     geometry.set_len(local.len());
-    let forces = model.evaluate(
-        geometry,
-        &mut scratch.normal_history,
-        &mut scratch.tangential_history,
-        ctx,
-        &mut scratch.contact,
-    );
+    let (normal_history, tangential_history) = scratch.history.split_at_mut(wn);
+    let forces = model.evaluate(geometry, normal_history, tangential_history, ctx, &mut scratch.contact);
     stats.energy += forces.stored_energy();
     stats.active += local.len();
-    let fields = scratch.normal_history.iter().chain(&scratch.tangential_history);
-    for (f, lanes) in fields.enumerate() {
+    // field by field: the inner loops have a fixed trip count
+    for (f, lanes) in scratch.history.iter().enumerate() {
         for (h, &k) in lanes.iter().zip(local) {
             history[k as usize * width + f] = *h;
         }
@@ -339,18 +329,15 @@ impl<'a> Bodies<'a> {
         }
     }
 
-    /// Writes the kinematics of the touching pairs `pair(k)` = (i, j,
-    /// material pair) for the candidates `local` into `geometry`, pair by
-    /// pair. (Gathering the grains' states into lanes first and computing
-    /// the geometry as vector code was 3 % slower: the round trip through
-    /// the lanes cost more than the arithmetic it saved.)
+    /// Writes the kinematics of the touching pair (i, j) of material
+    /// pair `material` into lane `a` of `geometry`. (Gathering the grains'
+    /// states into lanes first and computing the geometry as vector code
+    /// was 3 % slower: the round trip through the lanes cost more than the
+    /// arithmetic it saved.)
     #[inline(always)]
-    fn fill_pairs(&self, local: &[u32], pair: impl Fn(usize) -> (u32, u32, u32), geometry: &mut GeometryBatch) {
-        for (a, &k) in local.iter().enumerate().take(BATCH) {
-            let (i, j, material) = pair(k as usize);
-            let g = ContactGeometry::touching_spheres(&self.get(i as usize), &self.get(j as usize), material);
-            geometry.write(a, &g);
-        }
+    fn fill_pair(&self, a: usize, (i, j, material): (u32, u32, u32), geometry: &mut GeometryBatch) {
+        let g = ContactGeometry::touching_spheres(&self.get(i as usize), &self.get(j as usize), material);
+        geometry.write(a, &g);
     }
 
     /// Sets `touching[k]` for the grains `grains[k]` that overlap wall
@@ -362,22 +349,12 @@ impl<'a> Bodies<'a> {
         }
     }
 
-    /// Writes the kinematics of the touching grain–wall pairs `pair(k)` =
-    /// (grain, wall, material pair) for the local candidates `local` into
-    /// `geometry` (few contacts: one at a time).
+    /// Writes the kinematics of the touching grain–wall pair (grain, wall,
+    /// material pair) into lane `a` of `geometry`.
     #[inline(always)]
-    fn fill_walls(
-        &self,
-        local: &[u32],
-        pair: impl Fn(usize) -> (u32, u32, u32),
-        walls: &[Wall],
-        geometry: &mut GeometryBatch,
-    ) {
-        for (a, &k) in local.iter().enumerate().take(BATCH) {
-            let (i, w, material) = pair(k as usize);
-            let g = ContactGeometry::touching_wall(&self.get(i as usize), &walls[w as usize], material);
-            geometry.write(a, &g);
-        }
+    fn fill_wall(&self, a: usize, (i, w, material): (u32, u32, u32), walls: &[Wall], geometry: &mut GeometryBatch) {
+        let g = ContactGeometry::touching_wall(&self.get(i as usize), &walls[w as usize], material);
+        geometry.write(a, &g);
     }
 }
 
@@ -734,9 +711,9 @@ impl ContactEngine {
                     let r = p0 + start..p0 + start + t.len();
                     bodies.mark_touching(&first[r.clone()], &second[r.clone()], &bonded[r], t);
                 },
-                |local, geometry| {
-                    let pair = |k: usize| (first[p0 + k], second[p0 + k], material[p0 + k]);
-                    bodies.fill_pairs(local, pair, geometry);
+                |a, k, geometry| {
+                    let pair = (first[p0 + k], second[p0 + k], material[p0 + k]);
+                    bodies.fill_pair(a, pair, geometry);
                 },
                 scratch,
                 |k, pf| {
@@ -769,10 +746,7 @@ impl ContactEngine {
                 wall_rows.history,
                 wall_rows.touched,
                 |start, t| bodies.mark_touching_walls(&wg[start..], &ww[start..], walls, t),
-                |local, geometry| {
-                    let pair = |k: usize| (wg[k], ww[k], wall_material[w0 + k]);
-                    bodies.fill_walls(local, pair, walls, geometry);
-                },
+                |a, k, geometry| bodies.fill_wall(a, (wg[k], ww[k], wall_material[w0 + k]), walls, geometry),
                 scratch,
                 |k, pf| {
                     let i = wg[k] as usize - g0;
@@ -862,10 +836,7 @@ impl ContactEngine {
                 let r = start..start + t.len();
                 bodies.mark_touching(&first[r.clone()], &second[r.clone()], &self.bonded[r], t);
             },
-            |local, geometry| {
-                let pair = |k: usize| (first[k], second[k], self.pair_material[k]);
-                bodies.fill_pairs(local, pair, geometry);
-            },
+            |a, k, geometry| bodies.fill_pair(a, (first[k], second[k], self.pair_material[k]), geometry),
             &mut scratch,
             |k, pf| visit(first[k] as usize, Partner::Grain(second[k] as usize), pf),
         );
@@ -877,10 +848,7 @@ impl ContactEngine {
             &mut self.walls.history().to_vec(),
             &mut self.wall_touched.clone(),
             |start, t| bodies.mark_touching_walls(&grains[start..], &wall_of[start..], walls, t),
-            |local, geometry| {
-                let pair = |k: usize| (grains[k], wall_of[k], self.wall_material[k]);
-                bodies.fill_walls(local, pair, walls, geometry);
-            },
+            |a, k, geometry| bodies.fill_wall(a, (grains[k], wall_of[k], self.wall_material[k]), walls, geometry),
             &mut scratch,
             |k, pf| visit(grains[k] as usize, Partner::Wall(wall_of[k] as usize), pf),
         );
