@@ -341,6 +341,21 @@ fn power(x: f64, e: f64) -> f64 {
     }
 }
 
+/// x^(1/e) for x ≥ 0, by square and cube roots for the exponents of
+/// Glen's law.
+#[inline]
+fn root(x: f64, e: f64) -> f64 {
+    if e == 3.0 {
+        x.cbrt()
+    } else if e == 2.0 {
+        x.sqrt()
+    } else if e == 1.0 {
+        x
+    } else {
+        x.powf(1.0 / e)
+    }
+}
+
 /// The creep of one bond over a step `dt` (s): Maxwell dashpots in series
 /// with the neck's stretch and bending (Young's modulus `youngs`, Pa) and
 /// twist (shear modulus `shear`, Pa), all driven by one equivalent rim
@@ -412,7 +427,14 @@ pub fn relax_bond(
                 let slope = 2.0 * d - 2.0 + (a * dg(ke * p) * ke + b_ * dg(kg * p) * kg) * dp;
                 (value, slope)
             };
-            let (mut lo, mut hi, mut d) = (0.0f64, 1.0f64, 0.0f64);
+            // start near the root of the one-mode equation
+            // q (1 + x q^(n−1)) = 1 with the mean x = (a K_E + b K_G) p0:
+            // q0 = (1 + x)^(−1/n) has the root's limit x^(−1/n) for large x
+            // and 1 − x/n for small x. Newton then takes 3–6 steps (from
+            // δ = 0 it took up to 14 for strong relaxation)
+            let mean = (a * ke + b_ * kg) * p0;
+            let (mut lo, mut hi) = (0.0f64, 1.0f64);
+            let mut d = (1.0 - 1.0 / root(1.0 + mean, n)).clamp(0.0, 1.0);
             for _ in 0..100 {
                 let (v, slope) = phi(d);
                 if v > 0.0 {
@@ -420,14 +442,22 @@ pub fn relax_bond(
                 } else {
                     hi = d;
                 }
-                let mut next = d - v / slope;
-                if !(next > lo && next < hi && slope.is_finite()) {
-                    next = 0.5 * (lo + hi);
-                }
-                let done = (next - d).abs() <= 1e-15 + 1e-13 * d;
-                d = next;
-                if done {
+                let tolerance = 1e-15 + 1e-13 * d;
+                // a Newton step at round-off ends the search, even if it
+                // lands on the edge of the bracket
+                let step = v / slope;
+                if step.abs() <= tolerance {
+                    d -= step;
                     break;
+                }
+                let next = d - step;
+                if next > lo && next < hi && slope.is_finite() {
+                    d = next;
+                } else {
+                    d = 0.5 * (lo + hi);
+                    if hi - lo <= tolerance {
+                        break;
+                    }
                 }
             }
             let s = start * (1.0 - d);

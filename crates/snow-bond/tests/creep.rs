@@ -2,7 +2,9 @@
 //! (PHYSICS.md §4).
 
 use proptest::prelude::*;
-use snow_bond::creep::{maxwell_step, relaxation_time, relaxed_stress, CreepLaw, CreepScheme, GlenCreep, ZERO_CELSIUS};
+use snow_bond::creep::{
+    maxwell_step, relax_bond, relaxation_time, relaxed_stress, CreepLaw, CreepScheme, GlenCreep, ZERO_CELSIUS,
+};
 
 const E: f64 = 9.0e9;
 
@@ -183,5 +185,39 @@ proptest! {
         // the residual of the implicit equation is round-off
         let r = step.stress + E * dt * b * step.stress.abs().powi(2) * step.stress - trial;
         prop_assert!(r.abs() <= 1e-12 * trial.abs().max(1.0));
+    }
+}
+
+proptest! {
+    /// The backward-Euler relaxation of a bond solves its implicit
+    /// equation s² = (f_N σ_N)² + 3 (f_t τ)², f = 1/(1 + K b Δt s^(n−1)),
+    /// K_E = E and K_G = 3G, to 1e-9 of the start stress, for relaxations
+    /// from 1e-6 to 1e6 relaxation times per step and any mix of normal and
+    /// shear stress; the fractions lie in (0, 1] and the stress only falls.
+    /// (The solver works in δ = 1 − s/start, which resolves s to about
+    /// 1e-16 start²/s: for linear creep, s/start ≈ 1/x, 1e6 relaxation
+    /// times per step is where 1e-9 is still met.)
+    #[test]
+    fn bond_relaxation_solves_its_equation(
+        sn in -1e7f64..1e7,
+        st in -1e7f64..1e7,
+        log_x in -6.0f64..6.0,
+        n in prop::sample::select(vec![1.0f64, 2.0, 3.0, 4.0]),
+    ) {
+        let (youngs, shear) = (E, E / 2.6);
+        let start = (sn * sn + 3.0 * st * st).sqrt();
+        prop_assume!(start > 1.0);
+        // b Δt such that E b Δt start^(n−1) = 10^log_x
+        let c = 10f64.powf(log_x) / (youngs * start.powf(n - 1.0));
+        let r = relax_bond(CreepScheme::BackwardEuler, sn, st, youngs, shear, c, n, 1.0);
+        prop_assert!(r.normal > 0.0 && r.normal <= 1.0, "{r:?}");
+        prop_assert!(r.twist > 0.0 && r.twist <= 1.0, "{r:?}");
+        let s = r.equivalent_stress;
+        prop_assert!(s > 0.0 && s <= start * (1.0 + 1e-15), "{s} of {start}");
+        let p = c * s.powf(n - 1.0);
+        let (f_n, f_t) = (1.0 / (1.0 + youngs * p), 1.0 / (1.0 + 3.0 * shear * p));
+        prop_assert!((r.normal - f_n).abs() <= 1e-12 * f_n);
+        let rhs = ((f_n * sn).powi(2) + 3.0 * (f_t * st).powi(2)).sqrt();
+        prop_assert!((s - rhs).abs() <= 1e-9 * start, "s {s}, equation {rhs}, start {start}");
     }
 }
