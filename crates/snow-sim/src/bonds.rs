@@ -4,19 +4,28 @@
 //! bond is never dropped by a rebuild, however far its grains move, and
 //! [`BondEngine::remap`] refreshes its grain indices after the grains are
 //! reordered (and puts the bonds in the order of their grains). Bonded pairs
-//! are no contact candidates; a broken bond's pair becomes one again. The
-//! force pass runs over chunks of [`BATCH`] bonds with one virtual call of
-//! the bond law per chunk, in store order on one thread, so it is
-//! deterministic. A bond whose stresses
-//! reach the rupture criterion transmits nothing in that step and is removed
-//! by the lifecycle pass that follows, with its event logged.
+//! are no contact candidates; a broken bond's pair becomes one again.
+//!
+//! The force pass runs over chunks of [`BATCH`] bonds with one virtual call
+//! of the bond law per chunk, in two phases:
+//!
+//! 1. groups of chunks ([`GROUP`] bonds), in parallel: kinematics, law,
+//!    creep, stresses, rupture check and neck growth of each bond, whose
+//!    results (what it transmits, its new rest state) stay with the group;
+//! 2. in store order, on one thread: the loads added to the grains, the
+//!    rest states moved, the events and statistics merged.
+//!
+//! Every sum runs in store order, so the result is bitwise the same for any
+//! thread count. A bond whose stresses reach the rupture criterion
+//! transmits nothing in that step and is removed by the lifecycle pass that
+//! follows, with its event logged.
 
-use glam::DVec3;
+use glam::{DQuat, DVec3};
 use snow_bond::batch::{measure, DeformationBatch, ForceBatch, KinematicsBatch, BATCH};
-use snow_bond::creep::relax_bond;
+use snow_bond::creep::{relax_bond, CreepLaw, CreepScheme};
 use snow_bond::{
-    Bond, BondEnd, BondKinematics, BondModel, BondOrigin, BondStiffness, BondStore, ContactState, Neck, RuptureEvent,
-    RuptureMode,
+    Bond, BondEnd, BondKinematics, BondModel, BondOrigin, BondStiffness, BondStore, BondStress, ContactState, Neck,
+    RuptureEvent, RuptureMode, SinteringLaw,
 };
 use snow_core::error::check_finite;
 use snow_core::{KinematicsMut, PairKey, ParamError, ParticleTag, Particles, StepContext};
@@ -46,9 +55,7 @@ struct BondScratch {
     kinematics: Box<KinematicsBatch>,
     out: Box<ForceBatch>,
     broken: Vec<(usize, RuptureMode)>,
-    grown: Vec<(usize, Bond)>,
     deformation: Box<DeformationBatch>,
-    crept: Vec<(usize, Bond)>,
     /// Bonds of a chunk whose creep is due.
     due: Vec<usize>,
 }
@@ -59,7 +66,8 @@ pub(crate) struct BondEngine {
     model: BondModel,
     store: BondStore,
     broken: Vec<(usize, RuptureEvent)>,
-    scratch: BondScratch,
+    /// Results and scratch of each group of the force pass.
+    groups: Vec<GroupOut>,
     formed: usize,
     slow: SlowClocks,
 }
@@ -82,6 +90,213 @@ struct SlowClocks {
 
 /// Largest relative change a slow process makes in one application.
 const SLOW_STEP: f64 = 1e-3;
+
+/// Bonds per group of chunks: the unit of parallel work of the bond pass.
+const GROUP: usize = 16 * BATCH;
+
+/// The grain state the bond pass reads.
+#[derive(Clone, Copy)]
+struct Grains<'a> {
+    position: &'a [DVec3],
+    orientation: &'a [DQuat],
+    velocity: &'a [DVec3],
+    angular_velocity: &'a [DVec3],
+    radius: &'a [f64],
+}
+
+/// One group's share of the bond store (bonds `first..first + len`).
+struct GroupColumns<'a> {
+    first: usize,
+    keys: &'a [PairKey],
+    ends: &'a [[u32; 2]],
+    bonds: &'a [Bond],
+    history: &'a mut [f64],
+    stress: &'a mut [BondStress],
+    pending_creep: &'a mut [f64],
+}
+
+/// What an intact bond transmits to its grains in this pass.
+#[derive(Debug, Clone, Copy)]
+struct Transmitted {
+    ends: [u32; 2],
+    /// On grain j (grain i receives its opposite), N.
+    force: DVec3,
+    torque_i: DVec3,
+    torque_j: DVec3,
+    energy: f64,
+    stress: BondStress,
+}
+
+/// What a group of chunks found, for the serial merge; with its scratch.
+#[derive(Debug, Default)]
+struct GroupOut {
+    transmitted: Vec<Transmitted>,
+    broken: Vec<(usize, RuptureEvent)>,
+    crept: Vec<(usize, Bond)>,
+    grown: Vec<(usize, Bond)>,
+    /// Thinnest neck after sintering and its grain radius, m.
+    thinnest: Option<(f64, f64)>,
+    scratch: BondScratch,
+}
+
+/// The laws and state shared by the groups of one bond pass.
+struct GroupPass<'a> {
+    model: &'a BondModel,
+    ctx: &'a StepContext,
+    creep: Option<(&'a dyn CreepLaw, CreepScheme, (f64, f64))>,
+    /// The sintering law and the scaled time it is applied over, s.
+    sintering: Option<(&'a dyn SinteringLaw, f64)>,
+    grains: Grains<'a>,
+}
+
+impl GroupPass<'_> {
+    /// Forces, creep, stresses, ruptures and growth of one group's bonds,
+    /// chunk by chunk, in store order.
+    fn run(&self, group: GroupColumns<'_>, out: &mut GroupOut) {
+        let law = self.model.law();
+        let rupture = self.model.rupture();
+        let ctx = self.ctx;
+        let (temperature, rate_dt) = (ctx.environment.temperature_k(), ctx.rate_dt());
+        let w = law.history_len();
+        let velocities = law.uses_velocities();
+        let k = &self.grains;
+        out.transmitted.clear();
+        out.broken.clear();
+        out.crept.clear();
+        out.grown.clear();
+        out.thinnest = None;
+        let BondScratch {
+            kinematics,
+            out: loads,
+            broken,
+            deformation,
+            due,
+            ..
+        } = &mut out.scratch;
+        let mut history_rest: &mut [f64] = group.history;
+        for (c, (bonds, ends)) in group.bonds.chunks(BATCH).zip(group.ends.chunks(BATCH)).enumerate() {
+            let n = bonds.len();
+            let (history, rest) = std::mem::take(&mut history_rest).split_at_mut(n * w);
+            history_rest = rest;
+            kinematics.set_len(n);
+            for (b, &[i, j]) in ends.iter().enumerate() {
+                for (g, set_i) in [(i as usize, true), (j as usize, false)] {
+                    let end = BondEnd {
+                        position: k.position[g],
+                        orientation: k.orientation[g],
+                        velocity: k.velocity[g],
+                        angular_velocity: k.angular_velocity[g],
+                    };
+                    if set_i {
+                        kinematics.set_i(b, &end, velocities);
+                    } else {
+                        kinematics.set_j(b, &end, velocities);
+                    }
+                }
+            }
+            law.force_batch(bonds, kinematics, history, ctx, loads);
+            // index in the group and in the store
+            let base = c * BATCH;
+            let global = group.first + base;
+            if let Some((creep_law, scheme, (youngs, shear))) = self.creep {
+                // a bond creeps once its relaxation has grown to SLOW_STEP:
+                // E b t σ_eq^(n−1) with t its pending (scaled) time
+                let rate = creep_law.uniaxial_coefficient(temperature);
+                let exponent = creep_law.exponent();
+                let stiffest = youngs.max(3.0 * shear);
+                let pending = &mut group.pending_creep[base..base + n];
+                due.clear();
+                for (b, (t, bond)) in pending.iter_mut().zip(bonds).enumerate() {
+                    *t += rate_dt;
+                    let (normal, shear_stress) = loads.load(b).creep_stress(bond.radius());
+                    let squared = normal * normal + 3.0 * shear_stress * shear_stress;
+                    let power = if exponent == 3.0 {
+                        squared
+                    } else {
+                        squared.powf(0.5 * (exponent - 1.0))
+                    };
+                    if stiffest * rate * *t * power >= SLOW_STEP {
+                        due.push(b);
+                    }
+                }
+                if !due.is_empty() {
+                    // backward Euler: the loads of this step are the relaxed ones
+                    measure(bonds, kinematics, deformation);
+                }
+                for &b in due.iter() {
+                    let bond = &bonds[b];
+                    let (normal, shear_stress) = loads.load(b).creep_stress(bond.radius());
+                    let f = relax_bond(scheme, normal, shear_stress, youngs, shear, rate, exponent, pending[b]);
+                    pending[b] = 0.0;
+                    if f.normal < 1.0 || f.twist < 1.0 {
+                        scale_loads(loads, b, &deformation.get(b).axis, f.normal, f.twist);
+                        let mut relaxed = *bond;
+                        relaxed.relax(&kinematics.get(b), &deformation.get(b), f.normal, f.twist);
+                        out.crept.push((global + b, relaxed));
+                    }
+                }
+            }
+            let stress = &mut group.stress[base..base + n];
+            for (b, (s, bond)) in stress.iter_mut().zip(bonds).enumerate() {
+                *s = bond.stress(&loads.load(b));
+            }
+            broken.clear();
+            rupture.check_batch(bonds, loads, stress, broken);
+            let mut next_broken = broken.iter().peekable();
+            for (b, &[i, j]) in ends.iter().enumerate() {
+                if let Some(&(_, mode)) = next_broken.next_if(|(k, _)| *k == b) {
+                    let key = group.keys[base + b];
+                    out.broken.push((
+                        global + b,
+                        RuptureEvent {
+                            time: ctx.time,
+                            key,
+                            grains: [ParticleTag(key.first()), ParticleTag(key.second())],
+                            mode,
+                            stress: stress[b],
+                            load: loads.load(b),
+                        },
+                    ));
+                    continue;
+                }
+                let lanes = |v: &[[f64; BATCH]; 3]| DVec3::new(v[0][b], v[1][b], v[2][b]);
+                out.transmitted.push(Transmitted {
+                    ends: [i, j],
+                    force: lanes(&loads.force),
+                    torque_i: lanes(&loads.torque_i),
+                    torque_j: lanes(&loads.torque_j),
+                    energy: loads.energy[b],
+                    stress: stress[b],
+                });
+                if let Some((sinter, sinter_dt)) = self.sintering {
+                    let (ri, rj) = (k.radius[i as usize], k.radius[j as usize]);
+                    let bond = &bonds[b];
+                    let neck = Neck {
+                        radius: bond.radius(),
+                        grain_radius: ri.min(rj),
+                        effective_radius: ri * rj / (ri + rj),
+                        compression: (-loads.axial[b]).max(0.0),
+                    };
+                    let r = sinter.grow(&neck, temperature, sinter_dt);
+                    if r > neck.radius {
+                        // grow the crept rest state if the bond crept in this pass
+                        let now = match out.crept.last() {
+                            Some(&(k, relaxed)) if k == global + b => relaxed,
+                            _ => *bond,
+                        };
+                        if let Ok(thicker) = law.grown(&now, &kinematics.get(b), r) {
+                            out.grown.push((global + b, thicker));
+                        }
+                    }
+                    let thinnest = out.thinnest.get_or_insert((r, neck.grain_radius));
+                    if r < thinnest.0 {
+                        *thinnest = (r, neck.grain_radius);
+                    }
+                }
+            }
+        }
+    }
+}
 
 /// Effective mass and moment of inertia of grains `a` and `b`.
 fn pair_inertia(p: &Particles, a: usize, b: usize) -> (f64, f64) {
@@ -108,7 +323,7 @@ impl BondEngine {
             model,
             store: BondStore::new(width),
             broken: Vec::new(),
-            scratch: BondScratch::default(),
+            groups: Vec::new(),
             formed: 0,
             slow: SlowClocks::default(),
         }
@@ -217,7 +432,6 @@ impl BondEngine {
     /// bonds that break.
     pub(crate) fn compute(&mut self, ctx: &StepContext, k: &mut KinematicsMut<'_>) -> BondStats {
         let law = self.model.law();
-        let rupture = self.model.rupture();
         let w = self.store.width();
         let columns = self.store.columns_mut();
         let mut stats = BondStats {
@@ -225,26 +439,15 @@ impl BondEngine {
             ..BondStats::default()
         };
         self.broken.clear();
-        let BondScratch {
-            kinematics,
-            out,
-            broken,
-            grown,
-            deformation,
-            crept,
-            due,
-        } = &mut self.scratch;
-        grown.clear();
-        crept.clear();
         // creep needs the law's moduli; each bond keeps its own clock
-        let (temperature, rate_dt) = (ctx.environment.temperature_k(), ctx.rate_dt());
+        let temperature = ctx.environment.temperature_k();
         let slow = &mut self.slow;
         let creep = self
             .model
             .creep()
             .and_then(|(c, scheme)| law.moduli().map(|m| (c, scheme, m)));
         // sintering, when the thinnest neck would grow by a relative SLOW_STEP
-        slow.sintering += rate_dt;
+        slow.sintering += ctx.rate_dt();
         let sintering = self.model.sintering().filter(|law| match slow.thinnest {
             None => true,
             Some((x, r)) => {
@@ -262,138 +465,87 @@ impl BondEngine {
             slow.sintering = 0.0;
             slow.thinnest = None;
         }
-        let velocities = law.uses_velocities();
-        let mut history_rest: &mut [f64] = columns.history;
-        for (c, (bonds, ends)) in columns.bonds.chunks(BATCH).zip(columns.ends.chunks(BATCH)).enumerate() {
-            let n = bonds.len();
-            let (history, rest) = std::mem::take(&mut history_rest).split_at_mut(n * w);
-            history_rest = rest;
-            kinematics.set_len(n);
-            for (b, &[i, j]) in ends.iter().enumerate() {
-                for (g, set_i) in [(i as usize, true), (j as usize, false)] {
-                    let end = BondEnd {
-                        position: k.position[g],
-                        orientation: k.orientation[g],
-                        velocity: k.velocity[g],
-                        angular_velocity: k.angular_velocity[g],
-                    };
-                    if set_i {
-                        kinematics.set_i(b, &end, velocities);
-                    } else {
-                        kinematics.set_j(b, &end, velocities);
-                    }
-                }
-            }
-            law.force_batch(bonds, kinematics, history, ctx, out);
-            let base = c * BATCH;
-            if let Some((creep_law, scheme, (youngs, shear))) = creep {
-                // a bond creeps once its relaxation has grown to SLOW_STEP:
-                // E b t σ_eq^(n−1) with t its pending (scaled) time
-                let rate = creep_law.uniaxial_coefficient(temperature);
-                let exponent = creep_law.exponent();
-                let stiffest = youngs.max(3.0 * shear);
-                let pending = &mut columns.pending_creep[base..base + n];
-                due.clear();
-                for (b, (t, bond)) in pending.iter_mut().zip(bonds).enumerate() {
-                    *t += rate_dt;
-                    let (normal, shear_stress) = out.load(b).creep_stress(bond.radius());
-                    let squared = normal * normal + 3.0 * shear_stress * shear_stress;
-                    let power = if exponent == 3.0 {
-                        squared
-                    } else {
-                        squared.powf(0.5 * (exponent - 1.0))
-                    };
-                    if stiffest * rate * *t * power >= SLOW_STEP {
-                        due.push(b);
-                    }
-                }
-                if !due.is_empty() {
-                    // backward Euler: the loads of this step are the relaxed ones
-                    measure(bonds, kinematics, deformation);
-                }
-                for &b in due.iter() {
-                    let bond = &bonds[b];
-                    let (normal, shear_stress) = out.load(b).creep_stress(bond.radius());
-                    let f = relax_bond(scheme, normal, shear_stress, youngs, shear, rate, exponent, pending[b]);
-                    pending[b] = 0.0;
-                    if f.normal < 1.0 || f.twist < 1.0 {
-                        scale_loads(out, b, &deformation.get(b).axis, f.normal, f.twist);
-                        let mut relaxed = *bond;
-                        relaxed.relax(&kinematics.get(b), &deformation.get(b), f.normal, f.twist);
-                        crept.push((base + b, relaxed));
-                    }
-                }
-            }
-            let stress = &mut columns.stress[base..base + n];
-            for (b, (s, bond)) in stress.iter_mut().zip(bonds).enumerate() {
-                *s = bond.stress(&out.load(b));
-            }
-            broken.clear();
-            rupture.check_batch(bonds, out, stress, broken);
-            let mut next_broken = broken.iter().peekable();
-            for (b, &[i, j]) in ends.iter().enumerate() {
-                if let Some(&(_, mode)) = next_broken.next_if(|(k, _)| *k == b) {
-                    let key = columns.keys[base + b];
-                    self.broken.push((
-                        base + b,
-                        RuptureEvent {
-                            time: ctx.time,
-                            key,
-                            grains: [ParticleTag(key.first()), ParticleTag(key.second())],
-                            mode,
-                            stress: stress[b],
-                            load: out.load(b),
-                        },
-                    ));
-                    continue;
-                }
-                let f = DVec3::new(out.force[0][b], out.force[1][b], out.force[2][b]);
-                let (i, j) = (i as usize, j as usize);
-                k.force[i] -= f;
-                k.force[j] += f;
-                k.torque[i] += DVec3::new(out.torque_i[0][b], out.torque_i[1][b], out.torque_i[2][b]);
-                k.torque[j] += DVec3::new(out.torque_j[0][b], out.torque_j[1][b], out.torque_j[2][b]);
-                stats.stored_energy += out.energy[b];
-                stats.max_tensile_stress = stats.max_tensile_stress.max(stress[b].tensile);
-                stats.max_shear_stress = stats.max_shear_stress.max(stress[b].shear);
-                if let Some(sinter) = sintering {
-                    let (ri, rj) = (k.radius[i], k.radius[j]);
-                    let bond = &bonds[b];
-                    let neck = Neck {
-                        radius: bond.radius(),
-                        grain_radius: ri.min(rj),
-                        effective_radius: ri * rj / (ri + rj),
-                        compression: (-out.axial[b]).max(0.0),
-                    };
-                    let r = sinter.grow(&neck, temperature, sinter_dt);
-                    if r > neck.radius {
-                        // grow the crept rest state if the bond crept in this pass
-                        let now = match crept.last() {
-                            Some(&(k, relaxed)) if k == base + b => relaxed,
-                            _ => *bond,
-                        };
-                        if let Ok(thicker) = law.grown(&now, &kinematics.get(b), r) {
-                            grown.push((base + b, thicker));
-                        }
-                    }
-                    let thinnest = self.slow.thinnest.get_or_insert((r, neck.grain_radius));
-                    if r < thinnest.0 {
-                        *thinnest = (r, neck.grain_radius);
-                    }
-                }
-            }
+        let pass = GroupPass {
+            model: &self.model,
+            ctx,
+            creep,
+            sintering: sintering.map(|law| (law, sinter_dt)),
+            grains: Grains {
+                position: &*k.position,
+                orientation: &*k.orientation,
+                velocity: &*k.velocity,
+                angular_velocity: &*k.angular_velocity,
+                radius: k.radius,
+            },
+        };
+
+        // phase 1: groups of chunks, each on its own (in parallel)
+        let n = columns.bonds.len();
+        let groups = n.div_ceil(GROUP);
+        self.groups
+            .resize_with(groups.max(self.groups.len()), GroupOut::default);
+        let mut tasks = Vec::with_capacity(groups);
+        let (mut history, mut stress, mut pending) = (columns.history, columns.stress, columns.pending_creep);
+        for (g, out) in self.groups[..groups].iter_mut().enumerate() {
+            let r = g * GROUP..((g + 1) * GROUP).min(n);
+            let (h, h_rest) = std::mem::take(&mut history).split_at_mut(r.len() * w);
+            let (s, s_rest) = std::mem::take(&mut stress).split_at_mut(r.len());
+            let (c, c_rest) = std::mem::take(&mut pending).split_at_mut(r.len());
+            (history, stress, pending) = (h_rest, s_rest, c_rest);
+            let group = GroupColumns {
+                first: r.start,
+                keys: &columns.keys[r.clone()],
+                ends: &columns.ends[r.clone()],
+                bonds: &columns.bonds[r],
+                history: h,
+                stress: s,
+                pending_creep: c,
+            };
+            tasks.push((group, out));
         }
-        // the rest states move after the pass (a broken bond's is dropped anyway)
+        let run = |(group, out): (GroupColumns<'_>, &mut GroupOut)| pass.run(group, out);
+        if rayon::current_num_threads() > 1 && groups > 1 {
+            use rayon::prelude::*;
+            tasks.into_par_iter().for_each(run);
+        } else {
+            tasks.into_iter().for_each(run);
+        }
+
+        // phase 2: the loads added to the grains and the results merged,
+        // in store order (the same sums for any thread count)
+        let (mut crept, mut grown) = (0, 0);
         let bonds = self.store.bonds_mut();
-        for &(b, relaxed) in crept.iter() {
-            bonds[b] = relaxed;
+        for out in &mut self.groups[..groups] {
+            for t in &out.transmitted {
+                let (i, j) = (t.ends[0] as usize, t.ends[1] as usize);
+                k.force[i] -= t.force;
+                k.force[j] += t.force;
+                k.torque[i] += t.torque_i;
+                k.torque[j] += t.torque_j;
+                stats.stored_energy += t.energy;
+                stats.max_tensile_stress = stats.max_tensile_stress.max(t.stress.tensile);
+                stats.max_shear_stress = stats.max_shear_stress.max(t.stress.shear);
+            }
+            self.broken.append(&mut out.broken);
+            // the rest states move after the pass (a broken bond's is
+            // dropped anyway); necks grown by sintering are deposited
+            // without stress
+            for &(b, relaxed) in &out.crept {
+                bonds[b] = relaxed;
+            }
+            for &(b, thicker) in &out.grown {
+                bonds[b] = thicker;
+            }
+            (crept, grown) = (crept + out.crept.len(), grown + out.grown.len());
+            if let Some((r, grain)) = out.thinnest {
+                let thinnest = slow.thinnest.get_or_insert((r, grain));
+                if r < thinnest.0 {
+                    *thinnest = (r, grain);
+                }
+            }
         }
-        stats.crept = crept.len();
-        // necks grown by sintering, deposited without stress
-        for &(b, thicker) in grown.iter() {
-            bonds[b] = thicker;
-        }
-        stats.grew = grown.len();
+        stats.crept = crept;
+        stats.grew = grown;
         stats.broke = self.broken.len();
         stats
     }
