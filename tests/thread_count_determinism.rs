@@ -2,10 +2,13 @@
 //! neighbour rebuilds, spatial reordering, walls and history, and with bonds
 //! that break and hand their pairs back to the contact law.
 
+use snow_dem::bond::creep::{CreepScheme, GlenCreep};
+use snow_dem::bond::HobbsMason;
+use snow_dem::core::Environment;
 use snow_dem::prelude::*;
 use snow_dem::sim::scene::{jittered_lattice, SplitMix64};
 
-fn run(threads: usize, bonded: bool) -> (Vec<[u64; 3]>, Vec<[u64; 3]>, u64, usize) {
+fn run(threads: usize, bonded: bool, aging: bool) -> (Vec<[u64; 3]>, Vec<[u64; 3]>, u64, usize) {
     let r = 0.5e-3;
     let materials = MaterialTable::single(Material::ICE).expect("valid");
     let mut grains = Particles::new();
@@ -26,9 +29,15 @@ fn run(threads: usize, bonded: bool) -> (Vec<[u64; 3]>, Vec<[u64; 3]>, u64, usiz
         // k_n ≈ 1e5 N/m necks of half the grain radius, weak enough to break
         let law = BeamBond::new(5.2e8, 0.3).expect("valid");
         let rupture = MaxStress::new(1.0e6, 1.0e6).expect("valid");
-        builder = builder
-            .bonds(BondModel::new(Box::new(law)).with_rupture(Box::new(rupture)))
-            .bond_touching(1.05, 0.5);
+        let mut bonds = BondModel::new(Box::new(law)).with_rupture(Box::new(rupture));
+        if aging {
+            // creep and sintering act at every step under a large time scale
+            bonds = bonds
+                .with_creep(Box::new(GlenCreep::cuffey_paterson()), CreepScheme::BackwardEuler)
+                .with_sintering(Box::new(HobbsMason::default()));
+            builder = builder.environment(Environment::new(271.15, 1e9).expect("valid"));
+        }
+        builder = builder.bonds(bonds).bond_touching(1.05, 0.5);
     }
     let mut sim = builder
         .walls(
@@ -45,7 +54,18 @@ fn run(threads: usize, bonded: bool) -> (Vec<[u64; 3]>, Vec<[u64; 3]>, u64, usiz
         // a rebuild with reordering while bonds hold and break
         sim.refresh();
     }
-    sim.run(200).expect("stable");
+    sim.run(199).expect("stable");
+    if aging {
+        // the last step must creep and grow necks, or the test shows nothing
+        let (mut crept, mut grew) = (0, 0);
+        for _ in 0..5 {
+            sim.run(1).expect("stable");
+            (crept, grew) = (crept + sim.bond_stats().crept, grew + sim.bond_stats().grew);
+        }
+        assert!(crept > 100 && grew > 100, "{crept} bonds crept, {grew} grew in 5 steps");
+    } else {
+        sim.run(1).expect("stable");
+    }
     assert!(sim.rebuilds() > 1, "the run must rebuild the neighbour lists");
     if bonded {
         let broken = sim.ruptures().len();
@@ -75,19 +95,28 @@ fn run(threads: usize, bonded: bool) -> (Vec<[u64; 3]>, Vec<[u64; 3]>, u64, usiz
 
 #[test]
 fn one_two_and_three_threads_give_identical_bits() {
-    let one = run(1, false);
-    let two = run(2, false);
+    let one = run(1, false, false);
+    let two = run(2, false, false);
     assert_eq!(one.2, two.2);
     assert!(one.0 == two.0, "positions differ between 1 and 2 threads");
     assert!(one.1 == two.1, "angular velocities differ between 1 and 2 threads");
-    let three = run(3, false);
+    let three = run(3, false, false);
     assert!(one.0 == three.0 && one.1 == three.1, "3 threads differ");
 }
 
 #[test]
 fn breaking_bonds_give_identical_bits_for_one_and_two_threads() {
-    let one = run(1, true);
-    let two = run(2, true);
+    let one = run(1, true, false);
+    let two = run(2, true, false);
+    assert_eq!((one.2, one.3), (two.2, two.3));
+    assert!(one.0 == two.0, "positions differ between 1 and 2 threads");
+    assert!(one.1 == two.1, "angular velocities differ between 1 and 2 threads");
+}
+
+#[test]
+fn creeping_and_sintering_bonds_give_identical_bits_for_one_and_two_threads() {
+    let one = run(1, true, true);
+    let two = run(2, true, true);
     assert_eq!((one.2, one.3), (two.2, two.3));
     assert!(one.0 == two.0, "positions differ between 1 and 2 threads");
     assert!(one.1 == two.1, "angular velocities differ between 1 and 2 threads");
