@@ -36,7 +36,9 @@ impl LocalDamping {
         self.alpha
     }
 
-    /// Applies the damping to the forces and torques of all free grains.
+    /// Applies the damping to the forces and torques of all free grains;
+    /// in parallel when the current rayon pool has more than one thread
+    /// (each grain on its own, so the result does not depend on it).
     pub fn apply(&self, p: &mut Particles) {
         let a = self.alpha;
         let k = p.kinematics_mut();
@@ -45,11 +47,33 @@ impl LocalDamping {
             let s = glam::DVec3::select(v.cmpeq(glam::DVec3::ZERO), glam::DVec3::ZERO, s);
             *f -= a * f.abs() * s;
         };
-        for i in 0..k.position.len() {
-            if k.motion[i] == MotionKind::Free {
-                damp(&mut k.force[i], k.velocity[i]);
-                damp(&mut k.torque[i], k.angular_velocity[i]);
+        let (velocity, angular_velocity, motion) = (&*k.velocity, &*k.angular_velocity, &*k.motion);
+        let run = |force: &mut [glam::DVec3], torque: &mut [glam::DVec3], base: usize| {
+            let r = base..base + force.len();
+            let states = velocity[r.clone()]
+                .iter()
+                .zip(&angular_velocity[r.clone()])
+                .zip(&motion[r]);
+            for ((f, t), ((v, w), m)) in force.iter_mut().zip(torque.iter_mut()).zip(states) {
+                if *m == MotionKind::Free {
+                    damp(f, *v);
+                    damp(t, *w);
+                }
+            }
+        };
+        #[cfg(feature = "parallel")]
+        {
+            use rayon::prelude::*;
+            const GRAINS_PER_TASK: usize = 4096;
+            if rayon::current_num_threads() > 1 && k.force.len() > GRAINS_PER_TASK {
+                k.force
+                    .par_chunks_mut(GRAINS_PER_TASK)
+                    .zip(k.torque.par_chunks_mut(GRAINS_PER_TASK))
+                    .enumerate()
+                    .for_each(|(n, (f, t))| run(f, t, n * GRAINS_PER_TASK));
+                return;
             }
         }
+        run(k.force, k.torque, 0);
     }
 }

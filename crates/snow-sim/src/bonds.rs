@@ -15,8 +15,9 @@
 //! 2. in store order, on one thread: the loads added to the grains, the
 //!    rest states moved, the events and statistics merged.
 //!
-//! Every sum runs in store order, so the result is bitwise the same for any
-//! thread count. A bond whose stresses reach the rupture criterion
+//! On one thread the loads are added as phase 1 yields them, which saves
+//! keeping them. Every sum runs in store order either way, so the result is
+//! bitwise the same for any thread count. A bond whose stresses reach the rupture criterion
 //! transmits nothing in that step and is removed by the lifecycle pass that
 //! follows, with its event logged.
 
@@ -123,14 +124,29 @@ struct Transmitted {
     force: DVec3,
     torque_i: DVec3,
     torque_j: DVec3,
-    energy: f64,
-    stress: BondStress,
+}
+
+impl Transmitted {
+    /// Adds the loads to the grains' forces and torques.
+    #[inline(always)]
+    fn apply(&self, force: &mut [DVec3], torque: &mut [DVec3]) {
+        let (i, j) = (self.ends[0] as usize, self.ends[1] as usize);
+        force[i] -= self.force;
+        force[j] += self.force;
+        torque[i] += self.torque_i;
+        torque[j] += self.torque_j;
+    }
 }
 
 /// What a group of chunks found, for the serial merge; with its scratch.
 #[derive(Debug, Default)]
 struct GroupOut {
+    /// What the intact bonds transmit, when the grains receive it later.
     transmitted: Vec<Transmitted>,
+    /// Elastic energy of the group's intact bonds, J.
+    energy: f64,
+    /// Largest peak tensile and shear stress of an intact bond, Pa.
+    max_stress: (f64, f64),
     broken: Vec<(usize, RuptureEvent)>,
     crept: Vec<(usize, Bond)>,
     grown: Vec<(usize, Bond)>,
@@ -151,8 +167,9 @@ struct GroupPass<'a> {
 
 impl GroupPass<'_> {
     /// Forces, creep, stresses, ruptures and growth of one group's bonds,
-    /// chunk by chunk, in store order.
-    fn run(&self, group: GroupColumns<'_>, out: &mut GroupOut) {
+    /// chunk by chunk, in store order; `transmit` receives what each
+    /// intact bond transmits, in store order.
+    fn run(&self, group: GroupColumns<'_>, out: &mut GroupOut, mut transmit: impl FnMut(&mut GroupOut, Transmitted)) {
         let law = self.model.law();
         let rupture = self.model.rupture();
         let ctx = self.ctx;
@@ -161,18 +178,19 @@ impl GroupPass<'_> {
         let velocities = law.uses_velocities();
         let k = &self.grains;
         out.transmitted.clear();
+        (out.energy, out.max_stress) = (0.0, (0.0, 0.0));
         out.broken.clear();
         out.crept.clear();
         out.grown.clear();
         out.thinnest = None;
+        let mut scratch = std::mem::take(&mut out.scratch);
         let BondScratch {
             kinematics,
             out: loads,
             broken,
             deformation,
             due,
-            ..
-        } = &mut out.scratch;
+        } = &mut scratch;
         let mut history_rest: &mut [f64] = group.history;
         for (c, (bonds, ends)) in group.bonds.chunks(BATCH).zip(group.ends.chunks(BATCH)).enumerate() {
             let n = bonds.len();
@@ -260,14 +278,16 @@ impl GroupPass<'_> {
                     continue;
                 }
                 let lanes = |v: &[[f64; BATCH]; 3]| DVec3::new(v[0][b], v[1][b], v[2][b]);
-                out.transmitted.push(Transmitted {
+                let t = Transmitted {
                     ends: [i, j],
                     force: lanes(&loads.force),
                     torque_i: lanes(&loads.torque_i),
                     torque_j: lanes(&loads.torque_j),
-                    energy: loads.energy[b],
-                    stress: stress[b],
-                });
+                };
+                transmit(out, t);
+                out.energy += loads.energy[b];
+                out.max_stress.0 = out.max_stress.0.max(stress[b].tensile);
+                out.max_stress.1 = out.max_stress.1.max(stress[b].shear);
                 if let Some((sinter, sinter_dt)) = self.sintering {
                     let (ri, rj) = (k.radius[i as usize], k.radius[j as usize]);
                     let bond = &bonds[b];
@@ -295,6 +315,7 @@ impl GroupPass<'_> {
                 }
             }
         }
+        out.scratch = scratch;
     }
 }
 
@@ -478,6 +499,7 @@ impl BondEngine {
                 radius: k.radius,
             },
         };
+        let (force, torque) = (&mut *k.force, &mut *k.torque);
 
         // phase 1: groups of chunks, each on its own (in parallel)
         let n = columns.bonds.len();
@@ -503,29 +525,33 @@ impl BondEngine {
             };
             tasks.push((group, out));
         }
-        let run = |(group, out): (GroupColumns<'_>, &mut GroupOut)| pass.run(group, out);
         if rayon::current_num_threads() > 1 && groups > 1 {
             use rayon::prelude::*;
-            tasks.into_par_iter().for_each(run);
+            let keep = |out: &mut GroupOut, t| out.transmitted.push(t);
+            tasks
+                .into_par_iter()
+                .for_each(|(group, out)| pass.run(group, out, keep));
+            // phase 2: the loads added to the grains in store order
+            for out in &self.groups[..groups] {
+                for t in &out.transmitted {
+                    t.apply(force, torque);
+                }
+            }
         } else {
-            tasks.into_iter().for_each(run);
+            // one thread: the loads go to the grains as they come, in the
+            // same order
+            for (group, out) in tasks {
+                pass.run(group, out, |_, t| t.apply(force, torque));
+            }
         }
 
-        // phase 2: the loads added to the grains and the results merged,
-        // in store order (the same sums for any thread count)
+        // the groups' results merged in store order
         let (mut crept, mut grown) = (0, 0);
         let bonds = self.store.bonds_mut();
         for out in &mut self.groups[..groups] {
-            for t in &out.transmitted {
-                let (i, j) = (t.ends[0] as usize, t.ends[1] as usize);
-                k.force[i] -= t.force;
-                k.force[j] += t.force;
-                k.torque[i] += t.torque_i;
-                k.torque[j] += t.torque_j;
-                stats.stored_energy += t.energy;
-                stats.max_tensile_stress = stats.max_tensile_stress.max(t.stress.tensile);
-                stats.max_shear_stress = stats.max_shear_stress.max(t.stress.shear);
-            }
+            stats.stored_energy += out.energy;
+            stats.max_tensile_stress = stats.max_tensile_stress.max(out.max_stress.0);
+            stats.max_shear_stress = stats.max_shear_stress.max(out.max_stress.1);
             self.broken.append(&mut out.broken);
             // the rest states move after the pass (a broken bond's is
             // dropped anyway); necks grown by sintering are deposited
