@@ -47,7 +47,7 @@ impl LocalDamping {
             let s = glam::DVec3::select(v.cmpeq(glam::DVec3::ZERO), glam::DVec3::ZERO, s);
             *f -= a * f.abs() * s;
         };
-        let (velocity, angular_velocity, motion) = (&*k.velocity, &*k.angular_velocity, &*k.motion);
+        let (velocity, angular_velocity, motion) = (&*k.velocity, &*k.angular_velocity, k.motion);
         let run = |force: &mut [glam::DVec3], torque: &mut [glam::DVec3], base: usize| {
             let r = base..base + force.len();
             let states = velocity[r.clone()]
