@@ -169,7 +169,12 @@ impl GroupPass<'_> {
     /// Forces, creep, stresses, ruptures and growth of one group's bonds,
     /// chunk by chunk, in store order; `transmit` receives what each
     /// intact bond transmits, in store order.
-    fn run(&self, group: GroupColumns<'_>, out: &mut GroupOut, mut transmit: impl FnMut(&mut GroupOut, Transmitted)) {
+    fn run(
+        &self,
+        group: GroupColumns<'_>,
+        out: &mut GroupOut,
+        mut transmit: impl FnMut(&mut Vec<Transmitted>, Transmitted),
+    ) {
         let law = self.model.law();
         let rupture = self.model.rupture();
         let ctx = self.ctx;
@@ -177,20 +182,29 @@ impl GroupPass<'_> {
         let w = law.history_len();
         let velocities = law.uses_velocities();
         let k = &self.grains;
-        out.transmitted.clear();
-        (out.energy, out.max_stress) = (0.0, (0.0, 0.0));
-        out.broken.clear();
-        out.crept.clear();
-        out.grown.clear();
-        out.thinnest = None;
-        let mut scratch = std::mem::take(&mut out.scratch);
+        let GroupOut {
+            transmitted,
+            energy,
+            max_stress,
+            broken: ruptured,
+            crept,
+            grown,
+            thinnest,
+            scratch,
+        } = out;
+        transmitted.clear();
+        (*energy, *max_stress) = (0.0, (0.0, 0.0));
+        ruptured.clear();
+        crept.clear();
+        grown.clear();
+        *thinnest = None;
         let BondScratch {
             kinematics,
             out: loads,
             broken,
             deformation,
             due,
-        } = &mut scratch;
+        } = scratch;
         let mut history_rest: &mut [f64] = group.history;
         for (c, (bonds, ends)) in group.bonds.chunks(BATCH).zip(group.ends.chunks(BATCH)).enumerate() {
             let n = bonds.len();
@@ -250,7 +264,7 @@ impl GroupPass<'_> {
                         scale_loads(loads, b, &deformation.get(b).axis, f.normal, f.twist);
                         let mut relaxed = *bond;
                         relaxed.relax(&kinematics.get(b), &deformation.get(b), f.normal, f.twist);
-                        out.crept.push((global + b, relaxed));
+                        crept.push((global + b, relaxed));
                     }
                 }
             }
@@ -264,7 +278,7 @@ impl GroupPass<'_> {
             for (b, &[i, j]) in ends.iter().enumerate() {
                 if let Some(&(_, mode)) = next_broken.next_if(|(k, _)| *k == b) {
                     let key = group.keys[base + b];
-                    out.broken.push((
+                    ruptured.push((
                         global + b,
                         RuptureEvent {
                             time: ctx.time,
@@ -284,10 +298,10 @@ impl GroupPass<'_> {
                     torque_i: lanes(&loads.torque_i),
                     torque_j: lanes(&loads.torque_j),
                 };
-                transmit(out, t);
-                out.energy += loads.energy[b];
-                out.max_stress.0 = out.max_stress.0.max(stress[b].tensile);
-                out.max_stress.1 = out.max_stress.1.max(stress[b].shear);
+                transmit(transmitted, t);
+                *energy += loads.energy[b];
+                max_stress.0 = max_stress.0.max(stress[b].tensile);
+                max_stress.1 = max_stress.1.max(stress[b].shear);
                 if let Some((sinter, sinter_dt)) = self.sintering {
                     let (ri, rj) = (k.radius[i as usize], k.radius[j as usize]);
                     let bond = &bonds[b];
@@ -300,22 +314,21 @@ impl GroupPass<'_> {
                     let r = sinter.grow(&neck, temperature, sinter_dt);
                     if r > neck.radius {
                         // grow the crept rest state if the bond crept in this pass
-                        let now = match out.crept.last() {
+                        let now = match crept.last() {
                             Some(&(k, relaxed)) if k == global + b => relaxed,
                             _ => *bond,
                         };
                         if let Ok(thicker) = law.grown(&now, &kinematics.get(b), r) {
-                            out.grown.push((global + b, thicker));
+                            grown.push((global + b, thicker));
                         }
                     }
-                    let thinnest = out.thinnest.get_or_insert((r, neck.grain_radius));
+                    let thinnest = thinnest.get_or_insert((r, neck.grain_radius));
                     if r < thinnest.0 {
                         *thinnest = (r, neck.grain_radius);
                     }
                 }
             }
         }
-        out.scratch = scratch;
     }
 }
 
@@ -527,7 +540,7 @@ impl BondEngine {
         }
         if rayon::current_num_threads() > 1 && groups > 1 {
             use rayon::prelude::*;
-            let keep = |out: &mut GroupOut, t| out.transmitted.push(t);
+            let keep = |kept: &mut Vec<Transmitted>, t| kept.push(t);
             tasks
                 .into_par_iter()
                 .for_each(|(group, out)| pass.run(group, out, keep));
