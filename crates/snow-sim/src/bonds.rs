@@ -95,6 +95,12 @@ const SLOW_STEP: f64 = 1e-3;
 /// Bonds per group of chunks: the unit of parallel work of the bond pass.
 const GROUP: usize = 16 * BATCH;
 
+/// Fewest bonds for which the bond pass runs in parallel: with fewer, what
+/// it takes to wake a second thread and keep the loads for the serial
+/// addition costs more than the second thread saves (4,000 bonds of a
+/// 2,000-grain sample: 92 s on two threads against 86 s on one).
+const PARALLEL_BONDS: usize = 8 * GROUP;
+
 /// The grain state the bond pass reads.
 #[derive(Clone, Copy)]
 struct Grains<'a> {
@@ -538,7 +544,7 @@ impl BondEngine {
             };
             tasks.push((group, out));
         }
-        if rayon::current_num_threads() > 1 && groups > 1 {
+        if rayon::current_num_threads() > 1 && n >= PARALLEL_BONDS {
             use rayon::prelude::*;
             let keep = |kept: &mut Vec<Transmitted>, t| kept.push(t);
             tasks
