@@ -430,8 +430,7 @@ pub fn relax_bond(
             // start near the root of the one-mode equation
             // q (1 + x q^(n−1)) = 1 with the mean x = (a K_E + b K_G) p0:
             // q0 = (1 + x)^(−1/n) has the root's limit x^(−1/n) for large x
-            // and 1 − x/n for small x. Newton then takes 3–6 steps (from
-            // δ = 0 it took up to 14 for strong relaxation)
+            // and 1 − x/n for small x. Newton then takes 3–6 steps
             let mean = (a * ke + b_ * kg) * p0;
             let (mut lo, mut hi) = (0.0f64, 1.0f64);
             let mut d = (1.0 - 1.0 / root(1.0 + mean, n)).clamp(0.0, 1.0);

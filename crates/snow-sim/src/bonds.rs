@@ -17,9 +17,9 @@
 //!
 //! On one thread the loads are added as phase 1 yields them, which saves
 //! keeping them. Every sum runs in store order either way, so the result is
-//! bitwise the same for any thread count. A bond whose stresses reach the rupture criterion
-//! transmits nothing in that step and is removed by the lifecycle pass that
-//! follows, with its event logged.
+//! bitwise the same for any thread count. A bond whose stresses reach the
+//! rupture criterion transmits nothing in that step and is removed by the
+//! lifecycle pass that follows, with its event logged.
 
 use glam::{DQuat, DVec3};
 use snow_bond::batch::{measure, DeformationBatch, ForceBatch, KinematicsBatch, BATCH};
@@ -159,6 +159,16 @@ struct GroupOut {
     /// Thinnest neck after sintering and its grain radius, m.
     thinnest: Option<(f64, f64)>,
     scratch: BondScratch,
+}
+
+/// Keeps in `thinnest` the thinner of it and `neck` (radius and grain
+/// radius, m); of equal ones, the first.
+fn keep_thinnest(thinnest: &mut Option<(f64, f64)>, neck: (f64, f64)) {
+    match thinnest {
+        None => *thinnest = Some(neck),
+        Some(t) if neck.0 < t.0 => *t = neck,
+        Some(_) => {}
+    }
 }
 
 /// The laws and state shared by the groups of one bond pass.
@@ -328,10 +338,7 @@ impl GroupPass<'_> {
                             grown.push((global + b, thicker));
                         }
                     }
-                    let thinnest = thinnest.get_or_insert((r, neck.grain_radius));
-                    if r < thinnest.0 {
-                        *thinnest = (r, neck.grain_radius);
-                    }
+                    keep_thinnest(thinnest, (r, neck.grain_radius));
                 }
             }
         }
@@ -582,11 +589,8 @@ impl BondEngine {
                 bonds[b] = thicker;
             }
             (crept, grown) = (crept + out.crept.len(), grown + out.grown.len());
-            if let Some((r, grain)) = out.thinnest {
-                let thinnest = slow.thinnest.get_or_insert((r, grain));
-                if r < thinnest.0 {
-                    *thinnest = (r, grain);
-                }
+            if let Some(neck) = out.thinnest {
+                keep_thinnest(&mut slow.thinnest, neck);
             }
         }
         stats.crept = crept;
