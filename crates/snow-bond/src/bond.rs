@@ -2,6 +2,7 @@
 
 use glam::{DQuat, DVec3};
 use snow_core::error::check_positive;
+use snow_core::rotation::from_rotation_vector;
 use snow_core::ParamError;
 
 use crate::batch::{measure, DeformationBatch, KinematicsBatch};
@@ -211,15 +212,16 @@ impl Bond {
         let (same, opposite) = (0.5 * (d.bend_i + d.bend_j), 0.5 * (d.bend_i - d.bend_j));
         let keep_i = same * keep.shear + opposite * keep.bending;
         let keep_j = same * keep.shear - opposite * keep.bending;
-        // world-frame creep rotations of the material axes, as body-frame rotations
+        // world-frame creep rotations of the material axes, as body-frame
+        // rotations: q⁻¹ R(v) q = R(q⁻¹ v)
         let (qi, qj) = (k.i.orientation, k.j.orientation);
-        let turn_i = qi.inverse() * DQuat::from_scaled_axis(keep_i - d.bend_i) * qi;
-        let turn_j = qj.inverse() * DQuat::from_scaled_axis(keep_j - d.bend_j) * qj;
+        let turn_i = from_rotation_vector(qi.inverse() * (keep_i - d.bend_i));
+        let turn_j = from_rotation_vector(qj.inverse() * (keep_j - d.bend_j));
         let a_i = (turn_i * self.attachment).normalize();
         // aⱼ = c aᵢ must follow both turns: c' = turn_j c turn_i⁻¹
         let c = turn_j * self.reference_twist * turn_i.inverse();
         // twist: relative rotation qᵢ⁻¹ qⱼ c gains −(1 − f_t) φ about aᵢ
-        let untwist = DQuat::from_axis_angle(a_i, -(1.0 - keep.twist) * d.twist);
+        let untwist = from_rotation_vector(a_i * (-(1.0 - keep.twist) * d.twist));
         self.attachment = a_i;
         self.reference_twist = (c * untwist).normalize();
     }

@@ -417,14 +417,18 @@ pub fn relax_bond(
             let (a, b_) = ((sn / start).powi(2), 3.0 * (st / start).powi(2));
             let (ke, kg) = (youngs, 3.0 * shear);
             let p0 = c * power(start, m);
-            let g = |x: f64| x * (2.0 + x) / ((1.0 + x) * (1.0 + x));
-            let dg = |x: f64| 2.0 / ((1.0 + x) * (1.0 + x) * (1.0 + x));
+            // g and its derivative g' = 2/(1 + x)³, with one division
+            let g = |x: f64| {
+                let r = 1.0 / (1.0 + x);
+                (x * (2.0 + x) * r * r, 2.0 * r * r * r)
+            };
             let phi = |d: f64| {
                 let q = 1.0 - d;
                 let p = p0 * power(q, m);
-                let value = d * d - 2.0 * d + a * g(ke * p) + b_ * g(kg * p);
+                let ((ge, dge), (gg, dgg)) = (g(ke * p), g(kg * p));
+                let value = d * d - 2.0 * d + a * ge + b_ * gg;
                 let dp = -m * p / q.max(1e-300);
-                let slope = 2.0 * d - 2.0 + (a * dg(ke * p) * ke + b_ * dg(kg * p) * kg) * dp;
+                let slope = 2.0 * d - 2.0 + (a * dge * ke + b_ * dgg * kg) * dp;
                 (value, slope)
             };
             // start near the root of the one-mode equation
@@ -433,7 +437,12 @@ pub fn relax_bond(
             // and 1 − x/n for small x. Newton then takes 3–6 steps
             let mean = (a * ke + b_ * kg) * p0;
             let (mut lo, mut hi) = (0.0f64, 1.0f64);
-            let mut d = (1.0 - 1.0 / root(1.0 + mean, n)).clamp(0.0, 1.0);
+            let mut d = if mean < 1e-2 {
+                // its series, without the root: x/n (1 − (n + 1) x / 2n)
+                mean / n * (1.0 - 0.5 * (n + 1.0) / n * mean)
+            } else {
+                (1.0 - 1.0 / root(1.0 + mean, n)).clamp(0.0, 1.0)
+            };
             for _ in 0..100 {
                 let (v, slope) = phi(d);
                 if v > 0.0 {

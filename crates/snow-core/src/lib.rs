@@ -12,6 +12,7 @@ pub mod grid;
 pub mod material;
 pub mod pair;
 pub mod particles;
+pub mod rotation;
 pub mod wall;
 
 pub use environment::Environment;

@@ -1,29 +1,7 @@
 //! Orientation update from angular velocity.
 
 use glam::{DQuat, DVec3};
-
-/// Taylor coefficients of sin(θ)/θ and cos(θ) in θ², to θ¹⁰.
-const SINC: [f64; 6] = [
-    1.0,
-    -1.0 / 6.0,
-    1.0 / 120.0,
-    -1.0 / 5040.0,
-    1.0 / 362_880.0,
-    -1.0 / 39_916_800.0,
-];
-const COS: [f64; 6] = [
-    1.0,
-    -1.0 / 2.0,
-    1.0 / 24.0,
-    -1.0 / 720.0,
-    1.0 / 40_320.0,
-    -1.0 / 3_628_800.0,
-];
-
-#[inline(always)]
-fn horner(c: &[f64; 6], t: f64) -> f64 {
-    c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5]))))
-}
+use snow_core::rotation::exp_map;
 
 /// Rotates `q` by the rotation that a constant angular velocity `omega`
 /// (rad/s, world frame) produces in `dt` (s): q ← exp(ω Δt / 2) q, then
@@ -34,21 +12,15 @@ fn horner(c: &[f64; 6], t: f64) -> f64 {
 /// to O((|q|² − 1)²) for a quaternion that was unit one step before.
 #[inline]
 pub fn rotate(q: DQuat, omega: DVec3, dt: f64) -> DQuat {
-    let w2 = omega.length_squared();
-    if w2 == 0.0 {
+    if omega.length_squared() == 0.0 {
         return q;
     }
-    let half = 0.5 * dt;
-    let theta2 = w2 * half * half; // (|ω| Δt / 2)²
-    if theta2 < 0.01 {
-        let v = omega * (half * horner(&SINC, theta2));
-        let r = DQuat::from_xyzw(v.x, v.y, v.z, horner(&COS, theta2)) * q;
+    let (turn, small) = exp_map(omega, dt);
+    let r = turn * q;
+    if small {
         r * (0.5 * (3.0 - r.length_squared()))
     } else {
-        let theta = theta2.sqrt();
-        let (s, c) = theta.sin_cos();
-        let v = omega * (half * s / theta);
-        (DQuat::from_xyzw(v.x, v.y, v.z, c) * q).normalize()
+        r.normalize()
     }
 }
 
