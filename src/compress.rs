@@ -46,7 +46,9 @@ pub struct Settings {
     /// Axial strain at which the test ends.
     #[arg(long, default_value_t = 0.05)]
     pub final_strain: f64,
-    /// Time-scaling factor S, or `auto` (the largest S keeping the inertial number below its limit).
+    /// Time-scaling factor S, `auto` (the largest S keeping the inertial number at half its limit at the
+    /// reference stress of 1 kPa), or `adaptive` (`auto` at the start, then raised with the running peak
+    /// stress so that the inertial number stays at half its limit).
     #[arg(long, default_value = "auto")]
     pub time_scale: String,
     /// Largest inertial number allowed.
@@ -123,12 +125,13 @@ impl Settings {
         }
         let time_scale = match self.time_scale.trim() {
             "auto" => TimeScale::Auto,
+            "adaptive" => TimeScale::Adaptive,
             s => {
                 let v: f64 = s
                     .parse()
-                    .map_err(|_| format!("--time-scale = {s:?}: expected `auto` or a number >= 1"))?;
+                    .map_err(|_| format!("--time-scale = {s:?}: expected `auto`, `adaptive` or a number >= 1"))?;
                 if !(v.is_finite() && v >= 1.0) {
-                    return Err(format!("--time-scale = {v}: valid range [1, inf) or `auto`").into());
+                    return Err(format!("--time-scale = {v}: valid range [1, inf), `auto` or `adaptive`").into());
                 }
                 TimeScale::Fixed(v)
             }
@@ -246,8 +249,13 @@ fn compress_into(settings: &Settings, out: &Path, label: &str) -> Result<Compres
     let spec = settings.spec()?;
     std::fs::create_dir_all(out.join("vtk"))?;
     let scale = time_scale_for(&spec);
+    let adaptive = if spec.time_scale == TimeScale::Adaptive {
+        " at the start, adaptive"
+    } else {
+        ""
+    };
     println!(
-        "{label}: strain rate {:e} 1/s at {} °C to strain {}, time scale S = {scale:.4e}",
+        "{label}: strain rate {:e} 1/s at {} °C to strain {}, time scale S = {scale:.4e}{adaptive}",
         spec.strain_rate, spec.temperature_celsius, spec.final_strain
     );
     let mut csv = CsvSeries::create(&out.join("stress_strain.csv"), &RECORD_COLUMNS)?;

@@ -5,7 +5,9 @@
 //! Quasi-static acceleration: the run uses a time-scaling factor S (every
 //! rate law runs S times faster, and so does the platen), given or chosen
 //! as the largest S that keeps the inertial number I = S ε̇ d √(ρ_p/p)
-//! below half its limit at a reference stress (1 kPa by default). The run
+//! below half its limit at a reference stress (1 kPa by default), or
+//! raised during the run as the sample's stress grows so that I stays at
+//! half its limit at the running peak stress ([`TimeScale::Adaptive`]). The run
 //! computes I throughout, with the running peak of the axial stress as the
 //! stress scale (the current stress passes through zero in every stress
 //! drop of a brittle test), and stops with [`CompressionError::Inertia`] if
@@ -42,6 +44,13 @@ use crate::{Simulation, SimulationBuilder, TimeStep};
 pub enum TimeScale {
     /// The largest S with I ≤ half the limit at the reference stress.
     Auto,
+    /// Starts at the automatic S and raises it, after each record, to
+    /// S_auto √(p/p_ref) with p the running peak stress (if above the
+    /// reference stress p_ref), so that I stays at half its limit at the
+    /// running peak; by at most [`ADAPTIVE_GROWTH`] per record, so that the
+    /// platen speeds up smoothly. S never falls: after a stress drop the
+    /// running peak stays the stress scale, as for the inertia check.
+    Adaptive,
     /// This S (≥ 1).
     Fixed(f64),
 }
@@ -186,12 +195,14 @@ pub struct CompressionRecord {
     pub dissipated_j: f64,
     /// Inertial number S ε̇ d √(ρ_i / running peak stress).
     pub inertial_number: f64,
+    /// Time-scaling factor S at the record.
+    pub time_scale: f64,
     /// Physical time, s.
     pub physical_time_s: f64,
 }
 
 /// The series' column names, in order.
-pub const RECORD_COLUMNS: [&str; 15] = [
+pub const RECORD_COLUMNS: [&str; 16] = [
     "strain",
     "stress_pa",
     "top_force_n",
@@ -207,11 +218,12 @@ pub const RECORD_COLUMNS: [&str; 15] = [
     "dissipated_j",
     "inertial_number",
     "physical_time_s",
+    "time_scale",
 ];
 
 impl CompressionRecord {
     /// The values in the order of [`RECORD_COLUMNS`].
-    pub fn values(&self) -> [f64; 15] {
+    pub fn values(&self) -> [f64; 16] {
         [
             self.strain,
             self.stress_pa,
@@ -228,6 +240,7 @@ impl CompressionRecord {
             self.dissipated_j,
             self.inertial_number,
             self.physical_time_s,
+            self.time_scale,
         ]
     }
 }
@@ -256,8 +269,12 @@ pub struct CompressionSummary {
     /// `"brittle"` (at least [`BRITTLE_DROPS`] fracture drops, or one
     /// deeper than [`FAILURE_DEPTH`] of the running peak) or `"ductile"`.
     pub regime: String,
-    /// Time-scaling factor used.
+    /// Time-scaling factor used: at the end of the test, the largest (an
+    /// adaptive S only grows).
     pub time_scale: f64,
+    /// Time-scaling factor at the start (equal to `time_scale` unless
+    /// adaptive).
+    pub time_scale_start: f64,
     /// Enhancement factor on Glen's A used.
     pub creep_enhancement: f64,
     /// Density scaling factor f used (grain masses × f²).
@@ -474,12 +491,16 @@ fn grain_density(spec: &CompressionSpec) -> f64 {
 pub fn time_scale_for(spec: &CompressionSpec) -> f64 {
     match spec.time_scale {
         TimeScale::Fixed(s) => s,
-        TimeScale::Auto => {
+        TimeScale::Auto | TimeScale::Adaptive => {
             let i_at_one = inertial_number(spec, 1.0, spec.reference_stress);
             (0.5 * spec.inertial_limit / i_at_one).max(1.0)
         }
     }
 }
+
+/// Largest relative increase of an adaptive time scale from one record to
+/// the next.
+pub const ADAPTIVE_GROWTH: f64 = 0.02;
 
 /// Strain between records when their number is automatic.
 pub const RECORD_STRAIN: f64 = 2e-5;
@@ -538,6 +559,14 @@ impl Rig {
     /// Axial strain: top platen displacement over the initial height.
     pub fn strain(&self) -> f64 {
         (self.top0 - self.sim.walls()[1].point().z) / self.height
+    }
+
+    /// Sets the time-scaling factor S (≥ 1) of every rate law; the
+    /// platen speed is set apart ([`Rig::set_platen_speed`]).
+    pub fn set_time_scale(&mut self, scale: f64) -> Result<(), ParamError> {
+        let env = Environment::new(self.sim.environment().temperature_k(), scale)?;
+        self.sim.set_environment(env);
+        Ok(())
     }
 
     /// Moves the top platen and the grains frozen to it down at `speed`
@@ -706,9 +735,10 @@ pub fn run(
     spec: &CompressionSpec,
     observe: &mut dyn FnMut(&Rig, &CompressionRecord) -> Result<(), String>,
 ) -> Result<CompressionResult, CompressionError> {
-    let scale = time_scale_for(spec);
+    let start_scale = time_scale_for(spec);
+    let mut scale = start_scale;
     let mut rig = build(spec, scale)?;
-    let (height, speed) = (rig.height, rig.speed);
+    let (height, mut speed) = (rig.height, rig.speed);
     let bonds0 = rig.sim.bonds().map_or(0, |b| b.len());
     // the ramp: v(t) = v (1 − cos(π t / t_r)) / 2 covers the ramp strain in t_r
     let ramp_time = 2.0 * spec.ramp_strain.min(0.5 * spec.final_strain) * height / speed;
@@ -770,6 +800,7 @@ pub fn run(
             dissipated_j: e.dissipated,
             inertial_number: inertial,
             physical_time_s: sim.physical_time(),
+            time_scale: scale,
         };
         max_i = max_i.max(inertial);
         // judge inertia once the sample carries load (past the first tenth)
@@ -789,11 +820,21 @@ pub fn run(
         }
         observe(&rig, &record).map_err(CompressionError::Observer)?;
         out.push(record);
+        if spec.time_scale == TimeScale::Adaptive && full_speed && peak > spec.reference_stress {
+            let wanted = start_scale * (peak / spec.reference_stress).sqrt();
+            let next = wanted.min(scale * (1.0 + ADAPTIVE_GROWTH));
+            if next > scale {
+                scale = next;
+                speed = scale * spec.strain_rate * height;
+                rig.set_time_scale(scale)?;
+                rig.set_platen_speed(speed)?;
+            }
+        }
     }
     let summary = summarise(
         &out,
         spec,
-        scale,
+        [start_scale, scale],
         max_i,
         warnings,
         &rig.report,
@@ -809,7 +850,7 @@ pub fn run(
 fn summarise(
     records: &[CompressionRecord],
     spec: &CompressionSpec,
-    scale: f64,
+    [start_scale, scale]: [f64; 2],
     max_inertial: f64,
     warnings: usize,
     report: &SampleReport,
@@ -871,6 +912,7 @@ fn summarise(
         broken_fraction: broken as f64 / bonds.max(1) as f64,
         regime: regime.into(),
         time_scale: scale,
+        time_scale_start: start_scale,
         creep_enhancement: spec.creep_enhancement,
         density_scaling: spec.density_scaling,
         max_inertial_number: max_inertial,

@@ -349,3 +349,70 @@ fn without_new_bonds_slow_loading_is_ductile_and_the_sweep_finds_the_transition(
         other => panic!("{other:?}"),
     }
 }
+
+/// An adaptive time scale starts at the automatic S and grows with the
+/// running peak stress p as S_auto √(p/p_ref), by at most
+/// `ADAPTIVE_GROWTH` per record, so that the inertial number stays at half
+/// its limit instead of falling as the sample strengthens. Time scaling
+/// leaves the physics alone while the test stays quasi-static: a slow,
+/// creeping test (1e-7 1/s, no new bonds) gives the stress of the test at
+/// the automatic S within 5 % at the peak and at the end, in fewer steps.
+#[test]
+fn an_adaptive_time_scale_follows_the_stress_and_keeps_the_physics() {
+    use snow_sim::compression::ADAPTIVE_GROWTH;
+    let spec = |time_scale| CompressionSpec {
+        strain_rate: 1e-7,
+        final_strain: 0.004,
+        formation_time: 0.0,
+        records: 40,
+        time_scale,
+        ..small()
+    };
+    let (auto, adaptive) = (spec(TimeScale::Auto), spec(TimeScale::Adaptive));
+    let fixed = run(&auto, &mut |_, _| Ok(())).expect("the test runs");
+    let grown = run(&adaptive, &mut |_, _| Ok(())).expect("the test runs");
+    let (f, a) = (&fixed.summary, &grown.summary);
+    let s0 = time_scale_for(&auto);
+    assert_eq!(a.time_scale_start, s0);
+    assert_eq!(f.time_scale, s0);
+    let r = &grown.records;
+    assert_eq!(r[0].time_scale, s0);
+    let mut peak = 0.0f64;
+    for w in r.windows(2) {
+        peak = peak.max(w[0].stress_pa);
+        let growth = w[1].time_scale / w[0].time_scale;
+        assert!(
+            (1.0..=1.0 + ADAPTIVE_GROWTH + 1e-12).contains(&growth),
+            "S grew by {growth}"
+        );
+        // never above the S that puts I at half its limit at the running peak
+        let allowed = s0 * (peak / auto.reference_stress).sqrt().max(1.0);
+        assert!(
+            w[1].time_scale <= allowed * (1.0 + 1e-12),
+            "{} > {allowed}",
+            w[1].time_scale
+        );
+    }
+    let max_i = r.iter().map(|x| x.inertial_number).fold(0.0, f64::max);
+    assert!(max_i <= auto.inertial_limit, "I = {max_i}");
+    assert!(
+        a.time_scale > 1.5 * s0,
+        "S only grew from {s0:.3e} to {:.3e}",
+        a.time_scale
+    );
+    assert!(a.steps < f.steps, "{} steps against {}", a.steps, f.steps);
+    let end = |x: &snow_sim::compression::CompressionResult| x.records.last().map_or(0.0, |r| r.stress_pa);
+    for (what, x, y) in [
+        ("peak", f.peak_stress_pa, a.peak_stress_pa),
+        ("final stress", end(&fixed), end(&grown)),
+    ] {
+        assert!(
+            (y - x).abs() <= 0.05 * x,
+            "{what}: adaptive {y:.4e} Pa against {x:.4e} Pa"
+        );
+    }
+    eprintln!(
+        "S {:.3e} -> {:.3e}; steps {} against {}; peak {:.4e} against {:.4e} Pa; I max {:.2e}",
+        s0, a.time_scale, a.steps, f.steps, a.peak_stress_pa, f.peak_stress_pa, max_i
+    );
+}
