@@ -412,7 +412,16 @@ fn an_adaptive_time_scale_follows_the_stress_and_keeps_the_physics() {
         );
     }
     eprintln!(
-        "S {:.3e} -> {:.3e}; steps {} against {}; peak {:.4e} against {:.4e} Pa; I max {:.2e}",
-        s0, a.time_scale, a.steps, f.steps, a.peak_stress_pa, f.peak_stress_pa, max_i
+        "S {:.3e} -> {:.3e}; steps {} against {}; peak {:.4e} against {:.4e} Pa; final {:.4e} against {:.4e} Pa; \
+         I max {:.2e}",
+        s0,
+        a.time_scale,
+        a.steps,
+        f.steps,
+        a.peak_stress_pa,
+        f.peak_stress_pa,
+        end(&grown),
+        end(&fixed),
+        max_i
     );
 }
