@@ -195,10 +195,10 @@ pub struct CompressionRecord {
     pub dissipated_j: f64,
     /// Inertial number S ε̇ d √(ρ_i / running peak stress).
     pub inertial_number: f64,
-    /// Time-scaling factor S at the record.
-    pub time_scale: f64,
     /// Physical time, s.
     pub physical_time_s: f64,
+    /// Time-scaling factor S at the record.
+    pub time_scale: f64,
 }
 
 /// The series' column names, in order.
@@ -535,7 +535,8 @@ pub struct Rig {
     pub height: f64,
     /// Initial cross-section, m².
     pub area: f64,
-    /// Full speed of the top platen, m/s of simulated time.
+    /// Full speed of the top platen at the starting time scale, m/s of
+    /// simulated time (an adaptive time scale raises it with S).
     pub speed: f64,
     /// Initial height of the top platen, m.
     top0: f64,
