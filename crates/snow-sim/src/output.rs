@@ -197,7 +197,6 @@ fn plot<DB: plotters::prelude::DrawingBackend>(
     root: plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
     figure: &Figure<'_>,
     curves: &[Curve<'_>],
-    text: bool,
 ) -> Result<(), String>
 where
     DB::ErrorType: 'static,
@@ -215,60 +214,34 @@ where
         y_min + 1.0
     };
     let colours = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
-    let mut builder = ChartBuilder::on(&root);
-    builder.margin(20);
-    if text {
-        builder
-            .caption(figure.title, ("sans-serif", 22))
-            .x_label_area_size(45)
-            .y_label_area_size(65);
-    }
-    let mut chart = builder
+    let mut chart = ChartBuilder::on(&root)
+        .margin(20)
+        .caption(figure.title, ("sans-serif", 22))
+        .x_label_area_size(45)
+        .y_label_area_size(65)
         .build_cartesian_2d(x_min..x_max, y_min..y_max)
         .map_err(|e| e.to_string())?;
-    if text {
-        chart
-            .configure_mesh()
-            .x_desc(figure.x_label)
-            .y_desc(figure.y_label)
-            .draw()
-            .map_err(|e| e.to_string())?;
-    } else {
-        // axes and a grid of tenths, without text
-        let grid = BLACK.mix(0.15);
-        for k in 0..=10 {
-            let x = x_min + (x_max - x_min) * k as f64 / 10.0;
-            let y = y_min + (y_max - y_min) * k as f64 / 10.0;
-            let style = if k == 0 {
-                BLACK.stroke_width(2)
-            } else {
-                grid.stroke_width(1)
-            };
-            chart
-                .draw_series(std::iter::once(PathElement::new(vec![(x, y_min), (x, y_max)], style)))
-                .map_err(|e| e.to_string())?;
-            chart
-                .draw_series(std::iter::once(PathElement::new(vec![(x_min, y), (x_max, y)], style)))
-                .map_err(|e| e.to_string())?;
-        }
-    }
+    chart
+        .configure_mesh()
+        .x_desc(figure.x_label)
+        .y_desc(figure.y_label)
+        .draw()
+        .map_err(|e| e.to_string())?;
     for (k, (label, points)) in curves.iter().enumerate() {
         let colour = colours[k % colours.len()];
         let series = chart
             .draw_series(LineSeries::new(points.iter().copied(), colour.stroke_width(2)))
             .map_err(|e| e.to_string())?;
-        if text {
-            series
-                .label(label.to_string())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour));
-        }
+        series
+            .label(label.to_string())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour));
         if figure.markers {
             chart
                 .draw_series(points.iter().map(|&p| Circle::new(p, 4, colour.filled())))
                 .map_err(|e| e.to_string())?;
         }
     }
-    if text && curves.len() > 1 {
+    if curves.len() > 1 {
         chart
             .configure_series_labels()
             .background_style(WHITE.mix(0.8))
@@ -283,16 +256,66 @@ where
 pub fn write_svg(path: &Path, figure: &Figure<'_>, curves: &[Curve<'_>]) -> Result<(), String> {
     use plotters::prelude::*;
     let root = SVGBackend::new(path, (900, 600)).into_drawing_area();
-    plot(root, figure, curves, true)
+    plot(root, figure, curves)
 }
 
-/// Writes `curves` as a PNG plot: the curves over axes and a grid of
-/// tenths of the ranges (the labelled version is the SVG, as the bitmap
-/// backend is built without fonts).
+/// Writes `curves` as a PNG plot: the SVG plot of [`write_svg`] rendered
+/// (by resvg) at 900 × 600 pixels, its text in a sans-serif system font.
+/// Without a system font the text is left out; curves, axes and grid
+/// remain.
 pub fn write_png(path: &Path, figure: &Figure<'_>, curves: &[Curve<'_>]) -> Result<(), String> {
     use plotters::prelude::*;
-    let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
-    plot(root, figure, curves, false)
+    let mut svg = String::new();
+    plot(
+        SVGBackend::with_string(&mut svg, (900, 600)).into_drawing_area(),
+        figure,
+        curves,
+    )?;
+    render_png(&svg, path)
+}
+
+/// Sans-serif families looked for, in this order, for the text of PNG
+/// plots (the SVG names the generic `sans-serif`).
+const SANS_SERIF: [&str; 6] = [
+    "DejaVu Sans",
+    "Liberation Sans",
+    "Noto Sans",
+    "FreeSans",
+    "Arial",
+    "Helvetica",
+];
+
+/// The system fonts, loaded once, with `sans-serif` mapped to the first
+/// of [`SANS_SERIF`] installed.
+fn system_fonts() -> std::sync::Arc<resvg::usvg::fontdb::Database> {
+    static FONTS: std::sync::OnceLock<std::sync::Arc<resvg::usvg::fontdb::Database>> = std::sync::OnceLock::new();
+    FONTS
+        .get_or_init(|| {
+            let mut db = resvg::usvg::fontdb::Database::new();
+            db.load_system_fonts();
+            let installed = |name: &str| db.faces().any(|f| f.families.iter().any(|(n, _)| n == name));
+            if let Some(name) = SANS_SERIF.iter().find(|n| installed(n)) {
+                db.set_sans_serif_family(*name);
+            }
+            std::sync::Arc::new(db)
+        })
+        .clone()
+}
+
+/// Renders the SVG document `svg` into the PNG file `path`.
+fn render_png(svg: &str, path: &Path) -> Result<(), String> {
+    use resvg::{tiny_skia, usvg};
+    let options = usvg::Options {
+        fontdb: system_fonts(),
+        ..usvg::Options::default()
+    };
+    let tree = usvg::Tree::from_str(svg, &options).map_err(|e| format!("{}: {e}", path.display()))?;
+    let size = tree.size().to_int_size();
+    let mut pixmap = tiny_skia::Pixmap::new(size.width(), size.height())
+        .ok_or_else(|| format!("{}: cannot make a {size:?} picture", path.display()))?;
+    pixmap.fill(tiny_skia::Color::WHITE);
+    resvg::render(&tree, tiny_skia::Transform::default(), &mut pixmap.as_mut());
+    pixmap.save_png(path).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// Stress–strain curves, (strain, stress in Pa), in kPa.
@@ -312,4 +335,44 @@ pub fn write_stress_strain_svg(path: &Path, curves: &[Curve<'_>]) -> Result<(), 
 /// Writes stress–strain curves as a PNG plot (see [`write_png`]).
 pub fn write_stress_strain_png(path: &Path, curves: &[Curve<'_>]) -> Result<(), String> {
     write_png(path, &STRESS_STRAIN, &in_kpa(curves))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The PNG plot is the SVG plot rendered: a 900 × 600 picture with the
+    /// curves in their colours (blue, then red) on white.
+    #[test]
+    fn png_plot_is_the_rendered_svg_plot() {
+        let dir = std::env::temp_dir().join(format!("snow-dem-png-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("temporary folder");
+        let path = dir.join("plot.png");
+        let line = |slope: f64| (0..=20).map(|k| (k as f64 * 0.01, slope * k as f64 * 100.0)).collect();
+        let curves: Vec<Curve<'_>> = vec![("first", line(1.0)), ("second", line(2.0))];
+        write_stress_strain_png(&path, &curves).expect("the PNG is written");
+        let picture = resvg::tiny_skia::Pixmap::load_png(&path).expect("a PNG file");
+        assert_eq!((picture.width(), picture.height()), (900, 600));
+        let count = |colour: fn(&resvg::tiny_skia::PremultipliedColorU8) -> bool| {
+            picture.pixels().iter().filter(|p| colour(p)).count()
+        };
+        let blue = count(|p| p.blue() > 200 && p.red() < 60 && p.green() < 60);
+        let red = count(|p| p.red() > 200 && p.blue() < 60 && p.green() < 60);
+        let white = count(|p| p.red() == 255 && p.green() == 255 && p.blue() == 255);
+        assert!(blue > 500 && red > 500, "blue {blue}, red {red} pixels");
+        assert!(white > 900 * 600 / 2, "white {white} pixels");
+        // with a sans-serif system font, the title is written above the chart
+        let fonts = system_fonts();
+        let installed = SANS_SERIF
+            .iter()
+            .any(|n| fonts.faces().any(|f| f.families.iter().any(|(name, _)| name == n)));
+        if installed {
+            let dark = (10..40)
+                .flat_map(|y| (300..600).map(move |x| (x, y)))
+                .filter(|&(x, y)| picture.pixel(x, y).is_some_and(|p| p.red() < 100 && p.green() < 100))
+                .count();
+            assert!(dark > 100, "{dark} dark pixels where the title is");
+        }
+        std::fs::remove_dir_all(&dir).ok();
+    }
 }
