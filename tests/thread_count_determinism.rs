@@ -9,6 +9,13 @@ use snow_dem::prelude::*;
 use snow_dem::sim::scene::{jittered_lattice, SplitMix64};
 
 fn run(threads: usize, bonded: bool, aging: bool) -> (Vec<[u64; 3]>, Vec<[u64; 3]>, u64, usize) {
+    run_with(threads, bonded, aging, false)
+}
+
+/// The scene advanced by `Simulation::run` or, `stepwise`, by as many
+/// `Simulation::step` calls (`run` does a step's closing kick in one pass
+/// with the next step's drift; single steps do not).
+fn run_with(threads: usize, bonded: bool, aging: bool, stepwise: bool) -> (Vec<[u64; 3]>, Vec<[u64; 3]>, u64, usize) {
     let r = 0.5e-3;
     let materials = MaterialTable::single(Material::ICE).expect("valid");
     let mut grains = Particles::new();
@@ -49,12 +56,19 @@ fn run(threads: usize, bonded: bool, aging: bool) -> (Vec<[u64; 3]>, Vec<[u64; 3
         .threads(threads)
         .build()
         .expect("valid");
-    sim.run(200).expect("stable");
+    let advance = |sim: &mut Simulation, steps: u64| {
+        if stepwise {
+            (0..steps).for_each(|_| sim.step().expect("stable"));
+        } else {
+            sim.run(steps).expect("stable");
+        }
+    };
+    advance(&mut sim, 200);
     if bonded {
         // a rebuild with reordering while bonds hold and break
         sim.refresh();
     }
-    sim.run(199).expect("stable");
+    advance(&mut sim, 199);
     if aging {
         // the last step must creep and grow necks, or the test shows nothing
         let (mut crept, mut grew) = (0, 0);
@@ -120,4 +134,15 @@ fn creeping_and_sintering_bonds_give_identical_bits_for_one_and_two_threads() {
     assert_eq!((one.2, one.3), (two.2, two.3));
     assert!(one.0 == two.0, "positions differ between 1 and 2 threads");
     assert!(one.1 == two.1, "angular velocities differ between 1 and 2 threads");
+}
+
+#[test]
+fn a_run_gives_the_bits_of_its_steps_one_by_one() {
+    for (bonded, aging) in [(false, false), (true, true)] {
+        let whole = run_with(2, bonded, aging, false);
+        let stepwise = run_with(2, bonded, aging, true);
+        assert_eq!((whole.2, whole.3), (stepwise.2, stepwise.3));
+        assert!(whole.0 == stepwise.0, "positions differ (bonded {bonded})");
+        assert!(whole.1 == stepwise.1, "angular velocities differ (bonded {bonded})");
+    }
 }

@@ -22,6 +22,15 @@ pub trait Integrator: Send + Sync + Debug {
 
     /// Second half of a step of `dt` (s), once forces and torques are known.
     fn correct(&self, particles: &mut Particles, dt: f64);
+
+    /// `correct` of the step of `ending` (s) that ends, then `predict` of
+    /// the next step of `next` (s), with nothing read in between. The
+    /// provided method calls the two; a scheme may do both in one pass over
+    /// the grains, with the same result.
+    fn correct_and_predict(&self, particles: &mut Particles, ending: f64, next: f64) {
+        self.correct(particles, ending);
+        self.predict(particles, next);
+    }
 }
 
 /// One grain's state as an integrator sees it.
@@ -88,19 +97,36 @@ fn each_grain(k: KinematicsMut<'_>, f: impl Fn(Grain<'_>, DVec3, DVec3, f64, f64
 /// if `orient`); fixed grains stay.
 fn kick_and_drift(particles: &mut Particles, kick: f64, drift: f64, orient: bool) {
     each_grain(particles.kinematics_mut(), |g, f, t, im, ii, motion| {
-        match motion {
-            MotionKind::Free => {
-                *g.v += f * (kick * im);
-                *g.w += t * (kick * ii);
-            }
-            MotionKind::Prescribed => {}
-            MotionKind::Fixed => return,
-        }
-        *g.x += *g.v * drift;
-        if orient {
-            *g.q = rotate(*g.q, *g.w, drift);
-        }
+        drift_grain(g, f, t, im, ii, motion, kick, drift, orient);
     });
+}
+
+/// [`kick_and_drift`] of one grain.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn drift_grain(
+    g: Grain<'_>,
+    f: DVec3,
+    t: DVec3,
+    im: f64,
+    ii: f64,
+    motion: MotionKind,
+    kick: f64,
+    drift: f64,
+    orient: bool,
+) {
+    match motion {
+        MotionKind::Free => {
+            *g.v += f * (kick * im);
+            *g.w += t * (kick * ii);
+        }
+        MotionKind::Prescribed => {}
+        MotionKind::Fixed => return,
+    }
+    *g.x += *g.v * drift;
+    if orient {
+        *g.q = rotate(*g.q, *g.w, drift);
+    }
 }
 
 /// Velocity Verlet (kick–drift–kick) for translation and rotation.
@@ -154,6 +180,19 @@ impl Integrator for VelocityVerlet {
             // inverse mass and inertia are zero for grains that are not free
             *g.v += f * (half * im);
             *g.w += t * (half * ii);
+        });
+    }
+
+    /// One pass: the closing kick, then the next step's kick and drift, the
+    /// same operations in the same order per grain as `correct` and
+    /// `predict` one after the other, so the same bits.
+    fn correct_and_predict(&self, particles: &mut Particles, ending: f64, next: f64) {
+        let (closing, opening) = (0.5 * ending, 0.5 * next);
+        let orient = self.orientation;
+        each_grain(particles.kinematics_mut(), |g, f, t, im, ii, motion| {
+            *g.v += f * (closing * im);
+            *g.w += t * (closing * ii);
+            drift_grain(g, f, t, im, ii, motion, opening, next, orient);
         });
     }
 }

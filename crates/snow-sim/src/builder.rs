@@ -376,6 +376,7 @@ impl SimulationBuilder {
             integrator: self.integrator,
             monitor: self.monitor,
             monitor_every: self.monitor_every,
+            pending_correct: None,
             damping: self.damping,
             domain: self.domain,
             grid,

@@ -47,6 +47,9 @@ pub struct Simulation {
     pub(crate) integrator: Box<dyn Integrator>,
     pub(crate) monitor: StabilityMonitor,
     pub(crate) monitor_every: u64,
+    /// The time step (s) whose closing kick is still to be done (see
+    /// `step_inner`); `None` between calls of the public stepping methods.
+    pub(crate) pending_correct: Option<f64>,
     pub(crate) damping: Option<LocalDamping>,
     pub(crate) domain: Option<Domain>,
     pub(crate) grid: NeighbourGrid,
@@ -446,14 +449,15 @@ impl Simulation {
 
     /// Advances by one step.
     pub fn step(&mut self) -> Result<(), RunError> {
-        self.run_in_pool(|s| s.step_inner())
+        self.run_in_pool(|s| s.step_inner(false))
     }
 
     /// Advances by `steps` steps, stopping at the first error.
     pub fn run(&mut self, steps: u64) -> Result<(), RunError> {
         self.run_in_pool(|s| {
-            for _ in 0..steps {
-                s.step_inner()?;
+            for k in 1..=steps {
+                // within the run, a step's closing kick joins the next one's drift
+                s.step_inner(k < steps)?;
             }
             Ok(())
         })
@@ -471,8 +475,9 @@ impl Simulation {
         let every = every.max(1);
         self.run_in_pool(|s| {
             for k in 1..=steps {
-                s.step_inner()?;
-                if k % every == 0 || k == steps {
+                let observed = k % every == 0 || k == steps;
+                s.step_inner(!observed)?;
+                if observed {
                     s.check_stability()?;
                     observe(s).map_err(|message| RunError::Observer { step: s.step, message })?;
                 }
@@ -481,9 +486,16 @@ impl Simulation {
         })
     }
 
-    fn step_inner(&mut self) -> Result<(), RunError> {
+    /// One step. With `defer`, the closing kick (`correct`) is left to the
+    /// next step, which does it in one pass with its own drift; the state
+    /// between the two is then not for reading, so only `run` defers, and
+    /// never at a step the stability monitor checks.
+    fn step_inner(&mut self, defer: bool) -> Result<(), RunError> {
         let dt = self.dt;
         if dt > self.critical_dt {
+            if let Some(ending) = self.pending_correct.take() {
+                self.integrator.correct(&mut self.particles, ending);
+            }
             // only bonds added during the run can lower the critical step
             return Err(RunError::Unstable(InstabilityError {
                 step: self.step,
@@ -494,7 +506,10 @@ impl Simulation {
                 suggested_dt: 0.2 * self.critical_dt,
             }));
         }
-        self.integrator.predict(&mut self.particles, dt);
+        match self.pending_correct.take() {
+            Some(ending) => self.integrator.correct_and_predict(&mut self.particles, ending, dt),
+            None => self.integrator.predict(&mut self.particles, dt),
+        }
         for w in &mut self.walls {
             w.advance(dt);
         }
@@ -511,7 +526,11 @@ impl Simulation {
         if let Some(d) = &self.damping {
             d.apply(&mut self.particles);
         }
-        self.integrator.correct(&mut self.particles, dt);
+        if defer && self.step % self.monitor_every != 0 {
+            self.pending_correct = Some(dt);
+        } else {
+            self.integrator.correct(&mut self.particles, dt);
+        }
         for (w, f) in self.walls.iter().zip(&self.wall_force) {
             // power delivered to the grains: their force (−f) times wall velocity
             self.wall_work -= f.dot(w.velocity) * dt;
