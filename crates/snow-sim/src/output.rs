@@ -285,6 +285,11 @@ const SANS_SERIF: [&str; 6] = [
     "Helvetica",
 ];
 
+/// Whether the font database `db` has a face of the family `name`.
+fn has_family(db: &resvg::usvg::fontdb::Database, name: &str) -> bool {
+    db.faces().any(|f| f.families.iter().any(|(n, _)| n == name))
+}
+
 /// The system fonts, loaded once, with `sans-serif` mapped to the first
 /// of [`SANS_SERIF`] installed.
 fn system_fonts() -> std::sync::Arc<resvg::usvg::fontdb::Database> {
@@ -293,8 +298,7 @@ fn system_fonts() -> std::sync::Arc<resvg::usvg::fontdb::Database> {
         .get_or_init(|| {
             let mut db = resvg::usvg::fontdb::Database::new();
             db.load_system_fonts();
-            let installed = |name: &str| db.faces().any(|f| f.families.iter().any(|(n, _)| n == name));
-            if let Some(name) = SANS_SERIF.iter().find(|n| installed(n)) {
+            if let Some(name) = SANS_SERIF.iter().find(|n| has_family(&db, n)) {
                 db.set_sans_serif_family(*name);
             }
             std::sync::Arc::new(db)
@@ -363,10 +367,7 @@ mod tests {
         assert!(white > 900 * 600 / 2, "white {white} pixels");
         // with a sans-serif system font, the title is written above the chart
         let fonts = system_fonts();
-        let installed = SANS_SERIF
-            .iter()
-            .any(|n| fonts.faces().any(|f| f.families.iter().any(|(name, _)| name == n)));
-        if installed {
+        if SANS_SERIF.iter().any(|n| has_family(&fonts, n)) {
             let dark = (10..40)
                 .flat_map(|y| (300..600).map(move |x| (x, y)))
                 .filter(|&(x, y)| picture.pixel(x, y).is_some_and(|p| p.red() < 100 && p.green() < 100))
