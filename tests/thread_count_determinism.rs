@@ -8,14 +8,17 @@ use snow_dem::core::Environment;
 use snow_dem::prelude::*;
 use snow_dem::sim::scene::{jittered_lattice, SplitMix64};
 
-fn run(threads: usize, bonded: bool, aging: bool) -> (Vec<[u64; 3]>, Vec<[u64; 3]>, u64, usize) {
+/// Positions and angular velocities (bits, by tag), rebuilds, ruptures.
+type Outcome = (Vec<[u64; 3]>, Vec<[u64; 3]>, u64, usize);
+
+fn run(threads: usize, bonded: bool, aging: bool) -> Outcome {
     run_with(threads, bonded, aging, false)
 }
 
 /// The scene advanced by `Simulation::run` or, `stepwise`, by as many
 /// `Simulation::step` calls (`run` does a step's closing kick in one pass
 /// with the next step's drift; single steps do not).
-fn run_with(threads: usize, bonded: bool, aging: bool, stepwise: bool) -> (Vec<[u64; 3]>, Vec<[u64; 3]>, u64, usize) {
+fn run_with(threads: usize, bonded: bool, aging: bool, stepwise: bool) -> Outcome {
     let r = 0.5e-3;
     let materials = MaterialTable::single(Material::ICE).expect("valid");
     let mut grains = Particles::new();
@@ -107,33 +110,29 @@ fn run_with(threads: usize, bonded: bool, aging: bool, stepwise: bool) -> (Vec<[
     )
 }
 
+/// Asserts that two runs ended in the same bits: rebuilds, ruptures,
+/// positions and angular velocities (`what` names the two runs).
+fn assert_same_bits(a: &Outcome, b: &Outcome, what: &str) {
+    assert_eq!((a.2, a.3), (b.2, b.3), "rebuilds or ruptures differ: {what}");
+    assert!(a.0 == b.0, "positions differ: {what}");
+    assert!(a.1 == b.1, "angular velocities differ: {what}");
+}
+
 #[test]
 fn one_two_and_three_threads_give_identical_bits() {
     let one = run(1, false, false);
-    let two = run(2, false, false);
-    assert_eq!(one.2, two.2);
-    assert!(one.0 == two.0, "positions differ between 1 and 2 threads");
-    assert!(one.1 == two.1, "angular velocities differ between 1 and 2 threads");
-    let three = run(3, false, false);
-    assert!(one.0 == three.0 && one.1 == three.1, "3 threads differ");
+    assert_same_bits(&one, &run(2, false, false), "1 and 2 threads");
+    assert_same_bits(&one, &run(3, false, false), "1 and 3 threads");
 }
 
 #[test]
 fn breaking_bonds_give_identical_bits_for_one_and_two_threads() {
-    let one = run(1, true, false);
-    let two = run(2, true, false);
-    assert_eq!((one.2, one.3), (two.2, two.3));
-    assert!(one.0 == two.0, "positions differ between 1 and 2 threads");
-    assert!(one.1 == two.1, "angular velocities differ between 1 and 2 threads");
+    assert_same_bits(&run(1, true, false), &run(2, true, false), "1 and 2 threads");
 }
 
 #[test]
 fn creeping_and_sintering_bonds_give_identical_bits_for_one_and_two_threads() {
-    let one = run(1, true, true);
-    let two = run(2, true, true);
-    assert_eq!((one.2, one.3), (two.2, two.3));
-    assert!(one.0 == two.0, "positions differ between 1 and 2 threads");
-    assert!(one.1 == two.1, "angular velocities differ between 1 and 2 threads");
+    assert_same_bits(&run(1, true, true), &run(2, true, true), "1 and 2 threads");
 }
 
 #[test]
@@ -141,8 +140,6 @@ fn a_run_gives_the_bits_of_its_steps_one_by_one() {
     for (bonded, aging) in [(false, false), (true, true)] {
         let whole = run_with(2, bonded, aging, false);
         let stepwise = run_with(2, bonded, aging, true);
-        assert_eq!((whole.2, whole.3), (stepwise.2, stepwise.3));
-        assert!(whole.0 == stepwise.0, "positions differ (bonded {bonded})");
-        assert!(whole.1 == stepwise.1, "angular velocities differ (bonded {bonded})");
+        assert_same_bits(&whole, &stepwise, &format!("run and single steps, bonded {bonded}"));
     }
 }
