@@ -67,10 +67,19 @@ impl NeighbourGrid {
         if positions.len() != self.reference.len() || self.builds == 0 {
             return true;
         }
+        self.moved_beyond_half_skin(positions, 0)
+    }
+
+    /// True if one of the grains `first..first + positions.len()` (dense
+    /// indices of the last build) is more than half the skin from where it
+    /// was at the last build; the grains past the last build's count are
+    /// not compared. For callers that check the store range by range.
+    pub fn moved_beyond_half_skin(&self, positions: &[DVec3], first: usize) -> bool {
         let limit = 0.25 * self.skin * self.skin;
+        let reference = self.reference.get(first..).unwrap_or_default();
         positions
             .iter()
-            .zip(&self.reference)
+            .zip(reference)
             .any(|(x, r)| (*x - *r).length_squared() > limit)
     }
 

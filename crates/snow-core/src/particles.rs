@@ -331,6 +331,94 @@ pub struct KinematicsMut<'a> {
     pub motion: &'a [MotionKind],
 }
 
+impl<'a> KinematicsMut<'a> {
+    /// Number of grains.
+    pub fn len(&self) -> usize {
+        self.position.len()
+    }
+
+    /// True if there are no grains.
+    pub fn is_empty(&self) -> bool {
+        self.position.is_empty()
+    }
+
+    /// The same borrows for a shorter time (to pass them on and use them
+    /// again afterwards).
+    pub fn reborrow(&mut self) -> KinematicsMut<'_> {
+        KinematicsMut {
+            position: self.position,
+            velocity: self.velocity,
+            angular_velocity: self.angular_velocity,
+            orientation: self.orientation,
+            force: self.force,
+            torque: self.torque,
+            radius: self.radius,
+            mass: self.mass,
+            inv_mass: self.inv_mass,
+            inv_inertia: self.inv_inertia,
+            motion: self.motion,
+        }
+    }
+
+    /// Splits into the grains `..mid` and `mid..`; the first part has all
+    /// the grains if there are no more than `mid` (the arrays cut to the
+    /// shortest).
+    pub fn split_at(self, mid: usize) -> (KinematicsMut<'a>, KinematicsMut<'a>) {
+        let mid = [
+            self.velocity.len(),
+            self.angular_velocity.len(),
+            self.orientation.len(),
+            self.force.len(),
+            self.torque.len(),
+            self.radius.len(),
+            self.mass.len(),
+            self.inv_mass.len(),
+            self.inv_inertia.len(),
+            self.motion.len(),
+        ]
+        .into_iter()
+        .fold(self.len().min(mid), usize::min);
+        let (position, position_rest) = self.position.split_at_mut(mid);
+        let (velocity, velocity_rest) = self.velocity.split_at_mut(mid);
+        let (angular_velocity, angular_velocity_rest) = self.angular_velocity.split_at_mut(mid);
+        let (orientation, orientation_rest) = self.orientation.split_at_mut(mid);
+        let (force, force_rest) = self.force.split_at_mut(mid);
+        let (torque, torque_rest) = self.torque.split_at_mut(mid);
+        let (radius, radius_rest) = self.radius.split_at(mid);
+        let (mass, mass_rest) = self.mass.split_at(mid);
+        let (inv_mass, inv_mass_rest) = self.inv_mass.split_at(mid);
+        let (inv_inertia, inv_inertia_rest) = self.inv_inertia.split_at(mid);
+        let (motion, motion_rest) = self.motion.split_at(mid);
+        let head = KinematicsMut {
+            position,
+            velocity,
+            angular_velocity,
+            orientation,
+            force,
+            torque,
+            radius,
+            mass,
+            inv_mass,
+            inv_inertia,
+            motion,
+        };
+        let tail = KinematicsMut {
+            position: position_rest,
+            velocity: velocity_rest,
+            angular_velocity: angular_velocity_rest,
+            orientation: orientation_rest,
+            force: force_rest,
+            torque: torque_rest,
+            radius: radius_rest,
+            mass: mass_rest,
+            inv_mass: inv_mass_rest,
+            inv_inertia: inv_inertia_rest,
+            motion: motion_rest,
+        };
+        (head, tail)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

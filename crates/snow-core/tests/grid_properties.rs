@@ -1,5 +1,7 @@
-//! The neighbour grid finds exactly the brute-force pair set, and pair-store
-//! merges keep exactly the history of surviving keys.
+//! The neighbour grid finds exactly the brute-force pair set and tells, for
+//! the whole store or range by range, whether a grain has moved more than
+//! half the skin; pair-store merges keep exactly the history of surviving
+//! keys.
 
 use std::collections::{BTreeSet, HashMap};
 
@@ -8,6 +10,27 @@ use proptest::prelude::*;
 use snow_core::{NeighbourGrid, PairKey, PairStore, ParticleTag};
 
 proptest! {
+    #[test]
+    fn the_rebuild_check_by_ranges_agrees_with_the_brute_force_check(
+        start in prop::collection::vec(prop::array::uniform3(0.0f64..0.01), 1..200),
+        moves in prop::collection::vec(prop::array::uniform3(-1.0e-4f64..1.0e-4), 200),
+        skin in 1.0e-5f64..2.0e-4,
+        cut in 0usize..200,
+    ) {
+        let x0: Vec<DVec3> = start.iter().map(|&a| DVec3::from(a)).collect();
+        let r = vec![1.0e-4; x0.len()];
+        let mut grid = NeighbourGrid::new(skin).expect("valid");
+        grid.build(&x0, &r);
+        let x: Vec<DVec3> = x0.iter().zip(&moves).map(|(&x, &d)| x + DVec3::from(d)).collect();
+        let brute = x.iter().zip(&x0).any(|(a, b)| a.distance(*b) > 0.5 * skin);
+        let cut = cut.min(x.len());
+        let by_ranges = grid.moved_beyond_half_skin(&x[..cut], 0) || grid.moved_beyond_half_skin(&x[cut..], cut);
+        prop_assert_eq!(grid.needs_rebuild(&x), brute);
+        prop_assert_eq!(by_ranges, brute);
+        // a range past the last build compares nothing
+        prop_assert!(!grid.moved_beyond_half_skin(&x, x.len()));
+    }
+
     #[test]
     fn grid_matches_brute_force_for_polydisperse_grains(
         grains in prop::collection::vec((prop::array::uniform3(0.0f64..0.01), 1.0e-4f64..1.0e-3), 1..300),

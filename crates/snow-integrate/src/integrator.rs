@@ -31,6 +31,24 @@ pub trait Integrator: Send + Sync + Debug {
         self.correct(particles, ending);
         self.predict(particles, next);
     }
+
+    /// Whether [`Integrator::correct_and_predict`] treats each grain alone,
+    /// from its own state, force and torque. Then a caller may do it range
+    /// by range with [`Integrator::correct_and_predict_range`], as the
+    /// force pass does once a range's forces are complete. Provided:
+    /// `false`.
+    fn acts_per_grain(&self) -> bool {
+        false
+    }
+
+    /// [`Integrator::correct_and_predict`] of the grains in `grains` alone
+    /// (any contiguous range of the store), with the same bits for them as
+    /// the call on the whole store. Called only if
+    /// [`Integrator::acts_per_grain`]; the provided method, for schemes
+    /// that need all grains at once, changes nothing.
+    fn correct_and_predict_range(&self, grains: KinematicsMut<'_>, ending: f64, next: f64) {
+        let _ = (grains, ending, next);
+    }
 }
 
 /// One grain's state as an integrator sees it.
@@ -42,19 +60,46 @@ struct Grain<'a> {
 }
 
 /// Grains per parallel task.
+#[cfg(feature = "parallel")]
 const GRAINS_PER_TASK: usize = 2048;
+
+/// What a scheme does to one grain, given its force, torque, inverse mass,
+/// inverse moment of inertia and motion kind.
+trait GrainUpdate: Fn(Grain<'_>, DVec3, DVec3, f64, f64, MotionKind) + Sync + Send {}
+impl<F: Fn(Grain<'_>, DVec3, DVec3, f64, f64, MotionKind) + Sync + Send> GrainUpdate for F {}
 
 /// Calls `f(grain, force, torque, inv_mass, inv_inertia, motion)` for every
 /// grain; in parallel when the current rayon pool has more than one thread
 /// (and the `parallel` feature is on). Each grain is independent, so the
 /// result does not depend on the thread count.
 #[inline]
-fn each_grain(k: KinematicsMut<'_>, f: impl Fn(Grain<'_>, DVec3, DVec3, f64, f64, MotionKind) + Sync + Send) {
+fn each_grain(k: KinematicsMut<'_>, f: impl GrainUpdate) {
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        if rayon::current_num_threads() > 1 && k.len() > GRAINS_PER_TASK {
+            let mut tasks = Vec::with_capacity(k.len().div_ceil(GRAINS_PER_TASK));
+            let mut rest = k;
+            while !rest.is_empty() {
+                let (task, tail) = rest.split_at(GRAINS_PER_TASK);
+                tasks.push(task);
+                rest = tail;
+            }
+            tasks.into_par_iter().for_each(|task| each_grain_here(task, &f));
+            return;
+        }
+    }
+    each_grain_here(k, &f);
+}
+
+/// [`each_grain`] on this thread, in store order.
+#[inline]
+fn each_grain_here(k: KinematicsMut<'_>, f: &impl GrainUpdate) {
     let KinematicsMut {
-        position,
-        velocity,
-        angular_velocity,
-        orientation,
+        position: x,
+        velocity: v,
+        angular_velocity: w,
+        orientation: q,
         force,
         torque,
         inv_mass,
@@ -62,34 +107,16 @@ fn each_grain(k: KinematicsMut<'_>, f: impl Fn(Grain<'_>, DVec3, DVec3, f64, f64
         motion,
         ..
     } = k;
-    let run = |x: &mut [DVec3], v: &mut [DVec3], w: &mut [DVec3], q: &mut [DQuat], base: usize| {
-        // the read-only arrays cut to the same range (the particle store
-        // keeps all its arrays one length): no index checks per grain
-        let r = base..base + x.len();
-        let (force, torque) = (&force[r.clone()], &torque[r.clone()]);
-        let (inv_mass, inv_inertia, motion) = (&inv_mass[r.clone()], &inv_inertia[r.clone()], &motion[r]);
-        let loads = force.iter().zip(torque).zip(inv_mass).zip(inv_inertia).zip(motion);
-        let states = x.iter_mut().zip(v.iter_mut()).zip(w.iter_mut()).zip(q.iter_mut());
-        for ((((x, v), w), q), ((((f_i, t_i), im), ii), mo)) in states.zip(loads) {
-            f(Grain { x, v, w, q }, *f_i, *t_i, *im, *ii, *mo);
-        }
-    };
-    #[cfg(feature = "parallel")]
-    {
-        use rayon::prelude::*;
-        if rayon::current_num_threads() > 1 && position.len() > GRAINS_PER_TASK {
-            let c = GRAINS_PER_TASK;
-            position
-                .par_chunks_mut(c)
-                .zip(velocity.par_chunks_mut(c))
-                .zip(angular_velocity.par_chunks_mut(c))
-                .zip(orientation.par_chunks_mut(c))
-                .enumerate()
-                .for_each(|(n, (((x, v), w), q))| run(x, v, w, q, n * c));
-            return;
-        }
+    // the read-only arrays cut to the same length (the particle store keeps
+    // all its arrays one length): no index checks per grain
+    let n = x.len();
+    let (force, torque) = (&force[..n], &torque[..n]);
+    let (inv_mass, inv_inertia, motion) = (&inv_mass[..n], &inv_inertia[..n], &motion[..n]);
+    let loads = force.iter().zip(torque).zip(inv_mass).zip(inv_inertia).zip(motion);
+    let states = x.iter_mut().zip(v.iter_mut()).zip(w.iter_mut()).zip(q.iter_mut());
+    for ((((x, v), w), q), ((((f_i, t_i), im), ii), mo)) in states.zip(loads) {
+        f(Grain { x, v, w, q }, *f_i, *t_i, *im, *ii, *mo);
     }
-    run(position, velocity, angular_velocity, orientation, 0);
 }
 
 /// Kicks free grains by `kick` (s) of their force and torque, then moves
@@ -187,13 +214,29 @@ impl Integrator for VelocityVerlet {
     /// same operations in the same order per grain as `correct` and
     /// `predict` one after the other, so the same bits.
     fn correct_and_predict(&self, particles: &mut Particles, ending: f64, next: f64) {
+        each_grain(particles.kinematics_mut(), self.closing_and_opening(ending, next));
+    }
+
+    fn acts_per_grain(&self) -> bool {
+        true
+    }
+
+    fn correct_and_predict_range(&self, grains: KinematicsMut<'_>, ending: f64, next: f64) {
+        each_grain_here(grains, &self.closing_and_opening(ending, next));
+    }
+}
+
+impl VelocityVerlet {
+    /// The closing kick of a step of `ending` (s), then the opening kick
+    /// and the drift of the next step of `next` (s), of one grain.
+    fn closing_and_opening(&self, ending: f64, next: f64) -> impl GrainUpdate {
         let (closing, opening) = (0.5 * ending, 0.5 * next);
         let orient = self.orientation;
-        each_grain(particles.kinematics_mut(), |g, f, t, im, ii, motion| {
+        move |g: Grain<'_>, f, t, im, ii, motion| {
             *g.v += f * (closing * im);
             *g.w += t * (closing * ii);
             drift_grain(g, f, t, im, ii, motion, opening, next, orient);
-        });
+        }
     }
 }
 
@@ -237,4 +280,15 @@ impl Integrator for SymplecticEuler {
     }
 
     fn correct(&self, _particles: &mut Particles, _dt: f64) {}
+
+    fn acts_per_grain(&self) -> bool {
+        true
+    }
+
+    fn correct_and_predict_range(&self, grains: KinematicsMut<'_>, _ending: f64, next: f64) {
+        let orient = self.orientation;
+        each_grain_here(grains, &|g, f, t, im, ii, motion| {
+            drift_grain(g, f, t, im, ii, motion, next, next, orient);
+        });
+    }
 }

@@ -1,0 +1,101 @@
+//! A scheme that acts per grain gives every grain the same bits when its
+//! closing kick and next drift are done range by range (as the force pass
+//! does) as when they are done on the whole store at once.
+
+use glam::{DQuat, DVec3};
+use proptest::prelude::*;
+use snow_core::{Material, MaterialTable, MotionKind, ParticleSpec, Particles};
+use snow_integrate::{Integrator, SymplecticEuler, VelocityVerlet};
+
+/// One grain: velocity, spin, force, torque (scaled to the grain) and motion
+/// kind (0 free, 1 prescribed, 2 fixed).
+type GrainState = ([f64; 3], [f64; 3], [f64; 3], [f64; 3], u8);
+
+/// Grains in these states, at distinct places.
+fn store(grains: &[GrainState]) -> Particles {
+    let materials = MaterialTable::single(Material::ICE).expect("valid");
+    let mut p = Particles::new();
+    for (k, &(v, w, _, _, kind)) in grains.iter().enumerate() {
+        let motion = [MotionKind::Free, MotionKind::Prescribed, MotionKind::Fixed][kind as usize % 3];
+        let spec = ParticleSpec::new(DVec3::new(k as f64 * 1e-3, 0.0, 0.0), 0.4e-3)
+            .with_velocity(DVec3::from_array(v))
+            .with_angular_velocity(DVec3::from_array(w))
+            .with_motion(motion);
+        p.add(spec, &materials).expect("valid grain");
+    }
+    let k = p.kinematics_mut();
+    for (i, &(_, _, f, t, _)) in grains.iter().enumerate() {
+        k.force[i] = DVec3::from_array(f) * 1e-6;
+        k.torque[i] = DVec3::from_array(t) * 1e-10;
+    }
+    p
+}
+
+/// Positions, velocities, spins and orientations, as bits.
+fn bits(p: &Particles) -> Vec<[u64; 13]> {
+    (0..p.len())
+        .map(|i| {
+            let (x, v, w) = (p.position[i], p.velocity[i], p.angular_velocity[i]);
+            let q: DQuat = p.orientation[i];
+            let mut b = [0; 13];
+            for (slot, value) in b
+                .iter_mut()
+                .zip([x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z, q.x, q.y, q.z, q.w])
+            {
+                *slot = value.to_bits();
+            }
+            b
+        })
+        .collect()
+}
+
+fn vector() -> impl Strategy<Value = [f64; 3]> {
+    prop::array::uniform3(-10.0..10.0f64)
+}
+
+proptest! {
+    #[test]
+    fn ranges_give_the_bits_of_the_whole_store(
+        grains in prop::collection::vec((vector(), vector(), vector(), vector(), 0u8..3), 1..40),
+        cuts in prop::collection::vec(0usize..40, 0..5),
+        ending in 1e-7..1e-5f64,
+        next in 1e-7..1e-5f64,
+    ) {
+        let schemes: [Box<dyn Integrator>; 4] = [
+            Box::new(VelocityVerlet::new()),
+            Box::new(VelocityVerlet::without_orientation()),
+            Box::new(SymplecticEuler::new()),
+            Box::new(SymplecticEuler::without_orientation()),
+        ];
+        for scheme in &schemes {
+            prop_assert!(scheme.acts_per_grain(), "{}", scheme.name());
+            let mut whole = store(&grains);
+            scheme.correct_and_predict(&mut whole, ending, next);
+
+            let mut ranged = store(&grains);
+            let mut cuts: Vec<usize> = cuts.iter().map(|&c| c.min(grains.len())).collect();
+            cuts.sort_unstable();
+            let mut rest = ranged.kinematics_mut();
+            let mut done = 0;
+            for cut in cuts {
+                let (range, tail) = rest.split_at(cut - done);
+                scheme.correct_and_predict_range(range, ending, next);
+                (rest, done) = (tail, cut);
+            }
+            scheme.correct_and_predict_range(rest, ending, next);
+            prop_assert!(bits(&whole) == bits(&ranged), "{}: ranges differ from the whole store", scheme.name());
+            // and the step did something (free grains move)
+            prop_assert!(bits(&whole) != bits(&store(&grains)) || grains.iter().all(|g| g.4 % 3 == 2));
+        }
+    }
+}
+
+#[test]
+fn a_split_beyond_the_end_keeps_every_grain_in_the_first_part() {
+    let mut p = store(&[([1.0; 3], [0.0; 3], [0.0; 3], [0.0; 3], 0); 3]);
+    let (head, tail) = p.kinematics_mut().split_at(7);
+    assert_eq!((head.len(), tail.len()), (3, 0));
+    let (head, tail) = p.kinematics_mut().split_at(1);
+    assert_eq!((head.len(), tail.len()), (1, 2));
+    assert!(tail.split_at(0).0.is_empty());
+}
