@@ -17,7 +17,8 @@ fn run(threads: usize, bonded: bool, aging: bool) -> Outcome {
 
 /// The scene advanced by `Simulation::run` or, `stepwise`, by as many
 /// `Simulation::step` calls (`run` does a step's closing kick in one pass
-/// with the next step's drift; single steps do not).
+/// with the next step's drift, and without bonds both within the force
+/// pass, partition by partition; single steps do not).
 fn run_with(threads: usize, bonded: bool, aging: bool, stepwise: bool) -> Outcome {
     let r = 0.5e-3;
     let materials = MaterialTable::single(Material::ICE).expect("valid");

@@ -14,7 +14,7 @@ use snow_integrate::{CriticalTimeStep, Integrator, LocalDamping, StabilityMonito
 use crate::bonds::{BondEngine, BondStats};
 use crate::engine::{ContactEngine, ForceStats};
 use crate::error::SetupError;
-use crate::simulation::Simulation;
+use crate::simulation::{Pending, Simulation};
 
 /// How the time step is chosen.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -376,7 +376,7 @@ impl SimulationBuilder {
             integrator: self.integrator,
             monitor: self.monitor,
             monitor_every: self.monitor_every,
-            pending_correct: None,
+            pending: Pending::Nothing,
             damping: self.damping,
             domain: self.domain,
             grid,

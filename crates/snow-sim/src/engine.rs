@@ -7,9 +7,10 @@
 //! sub-law and batch, and the history is written back ([`process_pairs`]).
 //!
 //! Determinism without atomics: the grains are split into a fixed number of
-//! partitions (contiguous index ranges, chosen from the grain count only,
-//! never from the thread count), and every pair belongs to the partition of
-//! its lower-index member (a grain–wall pair to that of its grain).
+//! partitions (contiguous index ranges of about equal work, chosen at each
+//! rebuild from the grains and their candidate pairs, never from the thread
+//! count), and every pair belongs to the partition of its lower-index member
+//! (a grain–wall pair to that of its grain).
 //! Partitions run in parallel; each adds its pairs' forces directly to the
 //! grains it owns, in pair order, and queues the contributions to grains of
 //! other partitions, one queue per receiver. Then each partition adds what
@@ -17,7 +18,9 @@
 //! therefore receives the same additions in the same order whatever the
 //! number of threads, so trajectories are bitwise identical for 1, 2 or any
 //! number of threads. Grains are kept in cell order, so partitions are
-//! spatial slabs and few pairs cross them.
+//! spatial slabs and few pairs cross them. Once a partition has received
+//! its share, its forces are complete; a caller may then finish the step
+//! for its grains within the same parallel pass ([`Finish`]).
 
 use glam::DVec3;
 use rayon::prelude::*;
@@ -371,10 +374,51 @@ fn mark_used(history: &[f64], width: usize, used: &mut Vec<bool>) {
     used.extend(history.chunks_exact(width).map(|row| row.iter().any(|&h| h != 0.0)));
 }
 
+/// Work on one partition's grains, given once their forces are complete
+/// during [`ContactEngine::compute`]: their kinematics and the store index
+/// of the first; the answers are or-ed.
+pub(crate) type Finish<'a> = dyn Fn(KinematicsMut<'_>, usize) -> bool + Sync + 'a;
+
 /// Grains per partition, at least (fewer grains make one partition).
 const GRAINS_PER_PARTITION: usize = 4096;
 /// Most partitions.
 const MAX_PARTITIONS: usize = 8;
+
+/// Relative work of a grain in the step (receiving forces, integration),
+/// for balancing the partitions.
+const GRAIN_WORK: u32 = 1;
+
+/// Relative work of a candidate pair (its distance test), and of one that
+/// touches (its geometry and laws): the one-thread profile of the granular
+/// benchmark scene spends a fifth of the step testing its 81,000 candidates
+/// and seven tenths on its 42,000 contacts.
+fn pair_work(touching: bool) -> u32 {
+    if touching {
+        7
+    } else {
+        1
+    }
+}
+
+/// The `parts + 1` bounds that split grains of these works into `parts`
+/// contiguous ranges of about equal total work: bound p is the first grain
+/// at which the running total reaches p / parts of the whole.
+fn balanced_bounds(work: &[u32], parts: usize) -> Vec<usize> {
+    let total: u64 = work.iter().map(|&w| u64::from(w)).sum();
+    let mut bounds = Vec::with_capacity(parts + 1);
+    bounds.push(0);
+    let (mut sum, mut g) = (0u64, 0usize);
+    for p in 1..parts {
+        let target = total * p as u64 / parts as u64;
+        while g < work.len() && sum < target {
+            sum += u64::from(work[g]);
+            g += 1;
+        }
+        bounds.push(g);
+    }
+    bounds.push(work.len());
+    bounds
+}
 
 /// A contribution to a grain of another partition.
 #[derive(Debug, Clone, Copy)]
@@ -417,6 +461,8 @@ pub(crate) struct ContactEngine {
     wall_touched: Vec<bool>,
     partitions: Vec<Partition>,
     candidates: Vec<[u32; 2]>,
+    /// Work of each grain's pairs at the last rebuild (scratch).
+    work: Vec<u32>,
 }
 
 impl ContactEngine {
@@ -442,6 +488,7 @@ impl ContactEngine {
             wall_touched: Vec::new(),
             partitions: Vec::new(),
             candidates: Vec::new(),
+            work: Vec::new(),
         }
     }
 
@@ -542,19 +589,44 @@ impl ContactEngine {
         let tags = particles.tag();
         let mat = particles.material();
         let motion = particles.motion();
+        let (x, radius) = (&particles.position, particles.radius());
         let n = particles.len();
-        let parts = (n / GRAINS_PER_PARTITION).clamp(1, MAX_PARTITIONS);
-        // partition p owns the grains bounds[p]..bounds[p + 1]
-        let bounds: Vec<usize> = (0..=parts).map(|p| p * n / parts).collect();
-        let owner = |g: u32| bounds[1..parts].partition_point(|&b| b <= g as usize);
         self.candidates.clear();
-        grid.candidate_pairs(&particles.position, particles.radius(), &mut self.candidates);
+        grid.candidate_pairs(x, radius, &mut self.candidates);
+        // two grains that are not free never need a contact force
+        let free = |g: u32| motion[g as usize] == MotionKind::Free;
+        self.candidates
+            .retain(|&[i, j]| (free(i) || free(j)) && !bonded(PairKey::of_tags(tags[i as usize], tags[j as usize])));
+        let skin = grid.skin();
+        let mut wall_candidates = Vec::new();
+        for (w, wall) in walls.iter().enumerate() {
+            for (i, (&x, &r)) in x.iter().zip(radius).enumerate() {
+                if motion[i] == MotionKind::Free && wall.distance(x) < r + skin {
+                    wall_candidates.push((PairKey::of_wall(w, tags[i]), i as u32, w as u32));
+                }
+            }
+        }
+
+        // partition p owns the grains bounds[p]..bounds[p + 1], chosen for
+        // about equal work
+        let parts = (n / GRAINS_PER_PARTITION).clamp(1, MAX_PARTITIONS);
+        self.work.clear();
+        self.work.resize(n, GRAIN_WORK);
+        for &[i, j] in &self.candidates {
+            let (i, j) = (i as usize, j as usize);
+            let reach = radius[i] + radius[j];
+            let touching = (x[j] - x[i]).length_squared() < reach * reach;
+            self.work[i.min(j)] += pair_work(touching);
+        }
+        for &(_, i, w) in &wall_candidates {
+            let i = i as usize;
+            self.work[i] += pair_work(walls[w as usize].distance(x[i]) < radius[i]);
+        }
+        let bounds = balanced_bounds(&self.work, parts);
+        let owner = |g: u32| bounds[1..parts].partition_point(|&b| b <= g as usize);
         let mut keyed: Vec<(usize, PairKey, u32, u32)> = self
             .candidates
             .iter()
-            // two grains that are not free never need a contact force
-            .filter(|&&[i, j]| motion[i as usize] == MotionKind::Free || motion[j as usize] == MotionKind::Free)
-            .filter(|&&[i, j]| !bonded(PairKey::of_tags(tags[i as usize], tags[j as usize])))
             .map(|&[i, j]| {
                 let (a, b) = if tags[i as usize] <= tags[j as usize] {
                     (i, j)
@@ -596,15 +668,6 @@ impl ContactEngine {
             .map(|(&a, &b)| materials.pair_index(mat[a as usize], mat[b as usize]))
             .collect();
 
-        let skin = grid.skin();
-        let mut wall_candidates = Vec::new();
-        for (w, wall) in walls.iter().enumerate() {
-            for (i, (&x, &r)) in particles.position.iter().zip(particles.radius()).enumerate() {
-                if particles.motion()[i] == MotionKind::Free && wall.distance(x) < r + skin {
-                    wall_candidates.push((PairKey::of_wall(w, tags[i]), i as u32, w as u32));
-                }
-            }
-        }
         // by the partition of the grain, which computes them
         wall_candidates.sort_by_key(|c| owner(c.1));
         let mut start = 0;
@@ -628,6 +691,12 @@ impl ContactEngine {
     /// Sets every grain's force to its weight m g and torque to zero, adds
     /// all contact forces and torques, and adds the wall reactions to
     /// `wall_force` (which must be zeroed by the caller).
+    ///
+    /// With `finish`, each partition's grains are handed to it as soon as
+    /// their forces are complete, within the pass (in parallel, while the
+    /// forces are in cache); the result is then whether one of the calls
+    /// returned `true`. Without, it is `false`.
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn compute(
         &mut self,
         model: &ContactModel,
@@ -636,17 +705,20 @@ impl ContactEngine {
         gravity: DVec3,
         walls: &[Wall],
         wall_force: &mut [DVec3],
-    ) -> ForceStats {
+        finish: Option<&Finish<'_>>,
+    ) -> (ForceStats, bool) {
         let KinematicsMut {
             position,
             velocity,
             angular_velocity,
+            orientation,
             force,
             torque,
             radius,
             mass,
             inv_mass,
-            ..
+            inv_inertia,
+            motion,
         } = particles.kinematics_mut();
         let bodies = Bodies::new(position, velocity, angular_velocity, radius, inv_mass);
         let layout = self.layout;
@@ -768,29 +840,46 @@ impl ContactEngine {
         }
 
         // phase 2: each partition adds what the others owe its grains, in
-        // partition order
+        // partition order, and hands them to `finish`
         let partitions = &self.partitions;
         let mut receivers = Vec::with_capacity(parts);
-        let (mut f_rest, mut t_rest) = (&mut *force, &mut *torque);
+        let mut rest = KinematicsMut {
+            position,
+            velocity,
+            angular_velocity,
+            orientation,
+            force,
+            torque,
+            radius,
+            mass,
+            inv_mass,
+            inv_inertia,
+            motion,
+        };
         for (p, part) in partitions.iter().enumerate() {
-            let (f, fr) = std::mem::take(&mut f_rest).split_at_mut(part.grains.len());
-            let (t, tr) = std::mem::take(&mut t_rest).split_at_mut(part.grains.len());
-            (f_rest, t_rest) = (fr, tr);
-            receivers.push((p, part.grains.start, f, t));
+            let (own, tail) = rest.split_at(part.grains.len());
+            rest = tail;
+            receivers.push((p, part.grains.start, own));
         }
-        let receive = |(p, g0, f, t): (usize, usize, &mut [DVec3], &mut [DVec3])| {
+        let receive = |(p, g0, own): (usize, usize, KinematicsMut<'_>)| {
             for sender in partitions {
                 for c in sender.foreign.get(p).into_iter().flatten() {
-                    f[c.grain as usize - g0] += c.force;
-                    t[c.grain as usize - g0] += c.torque;
+                    own.force[c.grain as usize - g0] += c.force;
+                    own.torque[c.grain as usize - g0] += c.torque;
                 }
             }
+            finish.is_some_and(|finish| finish(own, g0))
         };
-        if parallel {
-            receivers.into_par_iter().for_each(receive);
+        let finished = if parallel {
+            receivers.into_par_iter().map(receive).reduce(|| false, |a, b| a || b)
         } else {
-            receivers.into_iter().for_each(receive);
-        }
+            // every partition is finished, whatever an earlier one returned
+            let mut any = false;
+            for r in receivers {
+                any |= receive(r);
+            }
+            any
+        };
         let mut stats = ForceStats::default();
         for part in partitions {
             for (total, f) in wall_force.iter_mut().zip(&part.wall_force) {
@@ -798,7 +887,7 @@ impl ContactEngine {
             }
             stats.merge(&part.stats);
         }
-        stats
+        (stats, finished)
     }
 
     /// Calls `visit(i, partner, force)` for every touching grain pair and
@@ -852,5 +941,44 @@ impl ContactEngine {
             &mut scratch,
             |k, pf| visit(grains[k] as usize, Partner::Wall(wall_of[k] as usize), pf),
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use proptest::prelude::*;
+
+    use super::balanced_bounds;
+
+    proptest! {
+        #[test]
+        fn balanced_bounds_split_the_work_evenly(
+            work in prop::collection::vec(1u32..50, 0..3000),
+            parts in 1usize..9,
+        ) {
+            let bounds = balanced_bounds(&work, parts);
+            prop_assert_eq!(bounds.len(), parts + 1);
+            prop_assert_eq!((bounds[0], bounds[parts]), (0, work.len()));
+            prop_assert!(bounds.windows(2).all(|b| b[0] <= b[1]), "{:?}", bounds);
+            let total: u64 = work.iter().map(|&w| u64::from(w)).sum();
+            let heaviest = u64::from(work.iter().copied().max().unwrap_or(0));
+            for (p, b) in bounds.windows(2).enumerate() {
+                let share: u64 = work[b[0]..b[1]].iter().map(|&w| u64::from(w)).sum();
+                // each bound overshoots its target by less than one grain
+                let ideal = total / parts as u64;
+                prop_assert!(
+                    share <= ideal + 2 * heaviest + 1 && share + 2 * heaviest + 1 >= ideal,
+                    "partition {} of {}: work {} against {}", p, parts, share, ideal
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn balanced_bounds_follow_the_work_not_the_grain_count() {
+        // the first half of the grains does three times the work of the second
+        let work: Vec<u32> = (0..1000).map(|g| if g < 500 { 3 } else { 1 }).collect();
+        assert_eq!(balanced_bounds(&work, 2), vec![0, 334, 1000]);
+        assert_eq!(balanced_bounds(&work, 1), vec![0, 1000]);
     }
 }

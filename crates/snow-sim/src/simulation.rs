@@ -6,14 +6,14 @@ use glam::DVec3;
 use snow_bond::{BondModel, BondStore, BondStress, ContactState, RuptureEvent};
 use snow_contact::ContactModel;
 use snow_core::{
-    Domain, Environment, MaterialTable, MergeReport, MotionKind, NeighbourGrid, PairKey, PairStore, ParamError,
-    ParticleTag, Particles, StepContext, Wall,
+    Domain, Environment, KinematicsMut, MaterialTable, MergeReport, MotionKind, NeighbourGrid, PairKey, PairStore,
+    ParamError, ParticleTag, Particles, StepContext, Wall,
 };
 use snow_integrate::{InstabilityError, Integrator, LocalDamping, StabilityMonitor};
 
 use crate::bonds::{BondEngine, BondStats};
 use crate::energy::EnergyReport;
-use crate::engine::{ContactEngine, ForceStats};
+use crate::engine::{ContactEngine, Finish, ForceStats};
 use crate::error::RunError;
 
 /// A DEM simulation: grains, walls, the contact model and the integrator,
@@ -29,6 +29,13 @@ use crate::error::RunError;
 ///    law), new bonds formed from sustained contacts;
 /// 5. optional local damping; integrator, second half;
 /// 6. stability monitor, wall work and energy bookkeeping.
+///
+/// Within [`Simulation::run`], the second half of step 5 is left to the
+/// next step's first half, done in the same pass over the grains; and in a
+/// scene whose contact pass completes the forces (no bonds, point loads or
+/// damping), both are done inside the parallel force pass, partition by
+/// partition, together with the displacement check of step 2. The results
+/// are bitwise those of single steps.
 #[derive(Debug)]
 pub struct Simulation {
     pub(crate) particles: Particles,
@@ -47,9 +54,9 @@ pub struct Simulation {
     pub(crate) integrator: Box<dyn Integrator>,
     pub(crate) monitor: StabilityMonitor,
     pub(crate) monitor_every: u64,
-    /// The time step (s) whose closing kick is still to be done (see
-    /// `step_inner`); `None` between calls of the public stepping methods.
-    pub(crate) pending_correct: Option<f64>,
+    /// What the last step left for the next one (see `step_inner`);
+    /// nothing between calls of the public stepping methods.
+    pub(crate) pending: Pending,
     pub(crate) damping: Option<LocalDamping>,
     pub(crate) domain: Option<Domain>,
     pub(crate) grid: NeighbourGrid,
@@ -67,6 +74,22 @@ pub struct Simulation {
     pub(crate) sustained: Vec<(usize, ContactState)>,
     pub(crate) environment: Environment,
     pub(crate) physical_time: f64,
+}
+
+/// What a step inside a run leaves for the next step to finish.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Pending {
+    /// Nothing: the state is that of the end of the step.
+    Nothing,
+    /// The closing kick of the step, of this length (s).
+    Correct(f64),
+    /// The closing kick and the next step's first half, both done in the
+    /// force pass; `moved` says whether a grain is then more than half the
+    /// skin from where it was at the last rebuild.
+    Predicted {
+        /// A grain has moved more than half the skin.
+        moved: bool,
+    },
 }
 
 /// A constant external force and moment on one grain.
@@ -348,46 +371,66 @@ impl Simulation {
         self.rebuilds += 1;
     }
 
-    fn needs_rebuild(&self) -> bool {
+    /// True if a wall has moved more than half the skin since the last
+    /// rebuild, or the grid is not yet built for these grains.
+    fn walls_need_rebuild(&self) -> bool {
         let half = 0.5 * self.grid.skin();
         let wall_moved = self
             .walls
             .iter()
             .zip(&self.wall_reference)
             .any(|(w, r)| (w.point() - *r).length_squared() > half * half);
-        if wall_moved || self.grid.builds() == 0 {
+        wall_moved || self.grid.builds() == 0 || self.particles.len() != self.grid.reference_positions().len()
+    }
+
+    fn needs_rebuild(&self) -> bool {
+        if self.walls_need_rebuild() {
             return true;
         }
         let x = &self.particles.position;
-        let reference = self.grid.reference_positions();
-        if x.len() != reference.len() {
-            return true;
-        }
-        let limit = half * half;
         if rayon::current_num_threads() > 1 {
             use rayon::prelude::*;
-            x.par_iter()
-                .zip(reference)
-                .with_min_len(4096)
-                .any(|(x, r)| (*x - *r).length_squared() > limit)
+            const GRAINS_PER_TASK: usize = 4096;
+            x.par_chunks(GRAINS_PER_TASK)
+                .enumerate()
+                .any(|(c, x)| self.grid.moved_beyond_half_skin(x, c * GRAINS_PER_TASK))
         } else {
-            self.grid.needs_rebuild(x)
+            self.grid.moved_beyond_half_skin(x, 0)
         }
     }
 
     pub(crate) fn compute_forces(&mut self) {
+        self.compute_forces_and_advance(None);
+    }
+
+    /// Computes all forces. With `advance = Some(dt)` (only for a scene
+    /// without bonds or point loads, whose forces the contact pass
+    /// completes, and a scheme that acts per grain), each partition's grains
+    /// are then given their closing kick and the next step's first half,
+    /// both of `dt`, within the pass; the result is whether one of them has
+    /// moved more than half the skin since the last rebuild.
+    fn compute_forces_and_advance(&mut self, advance: Option<f64>) -> bool {
         self.wall_force.iter_mut().for_each(|f| *f = DVec3::ZERO);
         let ctx = StepContext::new(self.dt, self.time)
             .in_environment(self.environment)
             .at_physical_time(self.physical_time);
-        self.stats = self.engine.compute(
+        let (integrator, grid) = (&*self.integrator, &self.grid);
+        let finish = advance.map(|dt| {
+            move |mut grains: KinematicsMut<'_>, first: usize| {
+                integrator.correct_and_predict_range(grains.reborrow(), dt, dt);
+                grid.moved_beyond_half_skin(grains.position, first)
+            }
+        });
+        let (stats, moved) = self.engine.compute(
             &self.model,
             &ctx,
             &mut self.particles,
             self.gravity,
             &self.walls,
             &mut self.wall_force,
+            finish.as_ref().map(|f| f as &Finish<'_>),
         );
+        self.stats = stats;
         if let Some(b) = &mut self.bonds {
             self.bond_stats = b.compute(&ctx, &mut self.particles.kinematics_mut());
             if self.bond_stats.grew > 0 {
@@ -402,6 +445,7 @@ impl Simulation {
                 k.torque[i] += l.torque;
             }
         }
+        moved
     }
 
     /// Removes broken bonds and forms new ones.
@@ -489,12 +533,20 @@ impl Simulation {
     /// One step. With `defer`, the closing kick (`correct`) is left to the
     /// next step, which does it in one pass with its own drift; the state
     /// between the two is then not for reading, so only `run` defers, and
-    /// never at a step the stability monitor checks.
+    /// never at a step the stability monitor checks. Where the contact
+    /// pass completes the forces (no bonds, point loads or damping) and the
+    /// scheme acts per grain, both are done within the force pass instead,
+    /// range by range as the forces are complete, with the check whether a
+    /// grain has moved far enough for a rebuild; the result is the same
+    /// bits.
     fn step_inner(&mut self, defer: bool) -> Result<(), RunError> {
         let dt = self.dt;
         if dt > self.critical_dt {
-            if let Some(ending) = self.pending_correct.take() {
+            // a step that advanced within the force pass had no bonds,
+            // which alone lower the critical step, so only a kick can wait
+            if let Pending::Correct(ending) = self.pending {
                 self.integrator.correct(&mut self.particles, ending);
+                self.pending = Pending::Nothing;
             }
             // only bonds added during the run can lower the critical step
             return Err(RunError::Unstable(InstabilityError {
@@ -506,30 +558,48 @@ impl Simulation {
                 suggested_dt: 0.2 * self.critical_dt,
             }));
         }
-        match self.pending_correct.take() {
-            Some(ending) => self.integrator.correct_and_predict(&mut self.particles, ending, dt),
-            None => self.integrator.predict(&mut self.particles, dt),
-        }
+        let moved = match std::mem::replace(&mut self.pending, Pending::Nothing) {
+            Pending::Nothing => {
+                self.integrator.predict(&mut self.particles, dt);
+                None
+            }
+            Pending::Correct(ending) => {
+                self.integrator.correct_and_predict(&mut self.particles, ending, dt);
+                None
+            }
+            Pending::Predicted { moved } => Some(moved),
+        };
         for w in &mut self.walls {
             w.advance(dt);
         }
         self.time += dt;
         self.physical_time += self.environment.time_scale() * dt;
         self.step += 1;
-        if self.needs_rebuild() {
+        let rebuild = match moved {
+            Some(moved) => moved || self.walls_need_rebuild(),
+            None => self.needs_rebuild(),
+        };
+        if rebuild {
             // a state that is running away must not reach the grid
             self.check_stability()?;
             self.rebuild();
         }
-        self.compute_forces();
-        self.bond_lifecycle();
-        if let Some(d) = &self.damping {
-            d.apply(&mut self.particles);
-        }
-        if defer && self.step % self.monitor_every != 0 {
-            self.pending_correct = Some(dt);
+        let defer = defer && self.step % self.monitor_every != 0;
+        let contacts_only = self.bonds.is_none() && self.loads.is_empty() && self.damping.is_none();
+        if defer && contacts_only && self.integrator.acts_per_grain() {
+            let moved = self.compute_forces_and_advance(Some(dt));
+            self.pending = Pending::Predicted { moved };
         } else {
-            self.integrator.correct(&mut self.particles, dt);
+            self.compute_forces();
+            self.bond_lifecycle();
+            if let Some(d) = &self.damping {
+                d.apply(&mut self.particles);
+            }
+            if defer {
+                self.pending = Pending::Correct(dt);
+            } else {
+                self.integrator.correct(&mut self.particles, dt);
+            }
         }
         for (w, f) in self.walls.iter().zip(&self.wall_force) {
             // power delivered to the grains: their force (−f) times wall velocity
