@@ -707,20 +707,15 @@ impl ContactEngine {
         wall_force: &mut [DVec3],
         finish: Option<&Finish<'_>>,
     ) -> (ForceStats, bool) {
-        let KinematicsMut {
-            position,
-            velocity,
-            angular_velocity,
-            orientation,
-            force,
-            torque,
-            radius,
-            mass,
-            inv_mass,
-            inv_inertia,
-            motion,
-        } = particles.kinematics_mut();
-        let bodies = Bodies::new(position, velocity, angular_velocity, radius, inv_mass);
+        let kinematics = particles.kinematics_mut();
+        let bodies = Bodies::new(
+            kinematics.position,
+            kinematics.velocity,
+            kinematics.angular_velocity,
+            kinematics.radius,
+            kinematics.inv_mass,
+        );
+        let mass = kinematics.mass;
         let layout = self.layout;
         let (_, first, second, history) = self.pairs.split_mut();
         let material = &self.pair_material;
@@ -735,7 +730,7 @@ impl ContactEngine {
 
         // split grains, pair and wall histories into the partitions' pieces
         let mut tasks = Vec::with_capacity(parts);
-        let (mut f_rest, mut t_rest) = (&mut *force, &mut *torque);
+        let (mut f_rest, mut t_rest) = (&mut *kinematics.force, &mut *kinematics.torque);
         let (mut h_rest, mut u_rest) = (history, &mut self.pair_touched[..]);
         let (mut wh_rest, mut wu_rest) = (wall_history, &mut self.wall_touched[..]);
         for part in self.partitions.iter_mut() {
@@ -843,19 +838,7 @@ impl ContactEngine {
         // partition order, and hands them to `finish`
         let partitions = &self.partitions;
         let mut receivers = Vec::with_capacity(parts);
-        let mut rest = KinematicsMut {
-            position,
-            velocity,
-            angular_velocity,
-            orientation,
-            force,
-            torque,
-            radius,
-            mass,
-            inv_mass,
-            inv_inertia,
-            motion,
-        };
+        let mut rest = kinematics;
         for (p, part) in partitions.iter().enumerate() {
             let (own, tail) = rest.split_at(part.grains.len());
             rest = tail;
