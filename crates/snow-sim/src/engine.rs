@@ -693,9 +693,9 @@ impl ContactEngine {
     /// `wall_force` (which must be zeroed by the caller).
     ///
     /// With `finish`, each partition's grains are handed to it as soon as
-    /// their forces are complete, within the pass (in parallel, while the
-    /// forces are in cache); the result is then whether one of the calls
-    /// returned `true`. Without, it is `false`.
+    /// their forces are complete, within the pass (in parallel, with no
+    /// separate pass over the grains); the result is then whether one of
+    /// the calls returned `true`. Without, it is `false`.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn compute(
         &mut self,
