@@ -123,9 +123,12 @@ fn each_grain_here(k: KinematicsMut<'_>, f: &impl GrainUpdate) {
 /// free and prescribed grains by `drift` (s) of their velocity (and spin,
 /// if `orient`); fixed grains stay.
 fn kick_and_drift(particles: &mut Particles, kick: f64, drift: f64, orient: bool) {
-    each_grain(particles.kinematics_mut(), |g, f, t, im, ii, motion| {
-        drift_grain(g, f, t, im, ii, motion, kick, drift, orient);
-    });
+    each_grain(particles.kinematics_mut(), kick_and_drift_grain(kick, drift, orient));
+}
+
+/// [`kick_and_drift`] as the update of one grain.
+fn kick_and_drift_grain(kick: f64, drift: f64, orient: bool) -> impl GrainUpdate {
+    move |g: Grain<'_>, f, t, im, ii, motion| drift_grain(g, f, t, im, ii, motion, kick, drift, orient)
 }
 
 /// [`kick_and_drift`] of one grain.
@@ -286,9 +289,7 @@ impl Integrator for SymplecticEuler {
     }
 
     fn correct_and_predict_range(&self, grains: KinematicsMut<'_>, _ending: f64, next: f64) {
-        let orient = self.orientation;
-        each_grain_here(grains, &|g, f, t, im, ii, motion| {
-            drift_grain(g, f, t, im, ii, motion, next, next, orient);
-        });
+        // `correct` does nothing, so this is `predict` of the range
+        each_grain_here(grains, &kick_and_drift_grain(next, next, self.orientation));
     }
 }
