@@ -12,14 +12,39 @@ use snow_dem::sim::scene::{jittered_lattice, SplitMix64};
 type Outcome = (Vec<[u64; 3]>, Vec<[u64; 3]>, u64, usize);
 
 fn run(threads: usize, bonded: bool, aging: bool) -> Outcome {
-    run_with(threads, bonded, aging, false)
+    run_with(threads, bonded, aging, false, Box::new(VelocityVerlet::new()))
+}
+
+/// Velocity Verlet as a user's scheme would be written with the provided
+/// methods only: no per-grain step, so `run` has to integrate it through
+/// `predict`, `correct` and the provided `correct_and_predict`.
+#[derive(Debug)]
+struct WholeStore(VelocityVerlet);
+
+impl Integrator for WholeStore {
+    fn name(&self) -> &'static str {
+        "WholeStore"
+    }
+
+    fn order(&self) -> u32 {
+        self.0.order()
+    }
+
+    fn predict(&self, particles: &mut Particles, dt: f64) {
+        self.0.predict(particles, dt);
+    }
+
+    fn correct(&self, particles: &mut Particles, dt: f64) {
+        self.0.correct(particles, dt);
+    }
 }
 
 /// The scene advanced by `Simulation::run` or, `stepwise`, by as many
 /// `Simulation::step` calls (`run` does a step's closing kick in one pass
 /// with the next step's drift, and without bonds both within the force
-/// pass, partition by partition; single steps do not).
-fn run_with(threads: usize, bonded: bool, aging: bool, stepwise: bool) -> Outcome {
+/// pass, partition by partition; single steps do not), integrated by
+/// `scheme`.
+fn run_with(threads: usize, bonded: bool, aging: bool, stepwise: bool, scheme: Box<dyn Integrator>) -> Outcome {
     let r = 0.5e-3;
     let materials = MaterialTable::single(Material::ICE).expect("valid");
     let mut grains = Particles::new();
@@ -35,7 +60,7 @@ fn run_with(threads: usize, bonded: bool, aging: bool, stepwise: bool) -> Outcom
         Box::new(WaltonBraun::from_restitution(1.0e5, 0.5).expect("valid")),
         Box::new(CoulombSpring::new(2.0 / 7.0 * 1.0e5).expect("valid")),
     );
-    let mut builder = SimulationBuilder::new(grains, materials, model);
+    let mut builder = SimulationBuilder::new(grains, materials, model).integrator(scheme);
     if bonded {
         // k_n ≈ 1e5 N/m necks of half the grain radius, weak enough to break
         let law = BeamBond::new(5.2e8, 0.3).expect("valid");
@@ -139,8 +164,21 @@ fn creeping_and_sintering_bonds_give_identical_bits_for_one_and_two_threads() {
 #[test]
 fn a_run_gives_the_bits_of_its_steps_one_by_one() {
     for (bonded, aging) in [(false, false), (true, true)] {
-        let whole = run_with(2, bonded, aging, false);
-        let stepwise = run_with(2, bonded, aging, true);
+        let whole = run_with(2, bonded, aging, false, Box::new(VelocityVerlet::new()));
+        let stepwise = run_with(2, bonded, aging, true, Box::new(VelocityVerlet::new()));
         assert_same_bits(&whole, &stepwise, &format!("run and single steps, bonded {bonded}"));
     }
+}
+
+#[test]
+fn a_scheme_without_a_per_grain_step_is_integrated_with_the_same_bits() {
+    assert!(WholeStore(VelocityVerlet::new()).per_grain().is_none());
+    assert!(VelocityVerlet::new().per_grain().is_some());
+    let built_in = run(2, false, false);
+    let plain = run_with(2, false, false, false, Box::new(WholeStore(VelocityVerlet::new())));
+    assert_same_bits(
+        &built_in,
+        &plain,
+        "Velocity Verlet in the force pass and through predict and correct",
+    );
 }

@@ -32,23 +32,24 @@ pub trait Integrator: Send + Sync + Debug {
         self.predict(particles, next);
     }
 
-    /// Whether [`Integrator::correct_and_predict`] treats each grain alone,
-    /// from its own state, force and torque. Then a caller may do it range
-    /// by range with [`Integrator::correct_and_predict_range`], as the
-    /// force pass does once a range's forces are complete. Provided:
-    /// `false`.
-    fn acts_per_grain(&self) -> bool {
-        false
+    /// The scheme's [`Integrator::correct_and_predict`] range by range, if
+    /// it treats each grain alone, from its own state, force and torque.
+    /// A caller may then do the two half steps of a range of grains as soon
+    /// as their forces are complete, as the force pass does. Provided:
+    /// `None` (the scheme needs all grains at once).
+    fn per_grain(&self) -> Option<&dyn PerGrainStep> {
+        None
     }
+}
 
+/// [`Integrator::correct_and_predict`] of a scheme that treats each grain
+/// alone, for any contiguous range of the store ([`Integrator::per_grain`]).
+pub trait PerGrainStep: Send + Sync {
     /// [`Integrator::correct_and_predict`] of the grains in `grains` alone
     /// (any contiguous range of the store), with the same bits for them as
-    /// the call on the whole store. Called only if
-    /// [`Integrator::acts_per_grain`]; the provided method, for schemes
-    /// that need all grains at once, changes nothing.
-    fn correct_and_predict_range(&self, grains: KinematicsMut<'_>, ending: f64, next: f64) {
-        let _ = (grains, ending, next);
-    }
+    /// the call on the whole store: the closing kick of the step of
+    /// `ending` (s), then the first half of the next step of `next` (s).
+    fn correct_and_predict_range(&self, grains: KinematicsMut<'_>, ending: f64, next: f64);
 }
 
 /// One grain's state as an integrator sees it.
@@ -220,10 +221,12 @@ impl Integrator for VelocityVerlet {
         each_grain(particles.kinematics_mut(), self.closing_and_opening(ending, next));
     }
 
-    fn acts_per_grain(&self) -> bool {
-        true
+    fn per_grain(&self) -> Option<&dyn PerGrainStep> {
+        Some(self)
     }
+}
 
+impl PerGrainStep for VelocityVerlet {
     fn correct_and_predict_range(&self, grains: KinematicsMut<'_>, ending: f64, next: f64) {
         each_grain_here(grains, &self.closing_and_opening(ending, next));
     }
@@ -284,10 +287,12 @@ impl Integrator for SymplecticEuler {
 
     fn correct(&self, _particles: &mut Particles, _dt: f64) {}
 
-    fn acts_per_grain(&self) -> bool {
-        true
+    fn per_grain(&self) -> Option<&dyn PerGrainStep> {
+        Some(self)
     }
+}
 
+impl PerGrainStep for SymplecticEuler {
     fn correct_and_predict_range(&self, grains: KinematicsMut<'_>, _ending: f64, next: f64) {
         // `correct` does nothing, so this is `predict` of the range
         each_grain_here(grains, &kick_and_drift_grain(next, next, self.orientation));

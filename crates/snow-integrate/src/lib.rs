@@ -1,7 +1,8 @@
 //! # snow-integrate
 //!
 //! Time integration of grains: the object-safe [`Integrator`] trait with
-//! [`VelocityVerlet`] and [`SymplecticEuler`], exact quaternion rotation
+//! [`VelocityVerlet`] and [`SymplecticEuler`] (and [`PerGrainStep`], their
+//! half steps range by range), exact quaternion rotation
 //! ([`rotation::rotate`]), the [`CriticalTimeStep`] estimate, the
 //! [`StabilityMonitor`] that stops a diverging run with an
 //! [`InstabilityError`], and Cundall's [`LocalDamping`].
@@ -13,6 +14,6 @@ pub mod stability;
 pub mod timestep;
 
 pub use damping::LocalDamping;
-pub use integrator::{Integrator, SymplecticEuler, VelocityVerlet};
+pub use integrator::{Integrator, PerGrainStep, SymplecticEuler, VelocityVerlet};
 pub use stability::{InstabilityError, StabilityMonitor};
 pub use timestep::CriticalTimeStep;

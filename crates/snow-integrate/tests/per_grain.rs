@@ -68,7 +68,9 @@ proptest! {
             Box::new(SymplecticEuler::without_orientation()),
         ];
         for scheme in &schemes {
-            prop_assert!(scheme.acts_per_grain(), "{}", scheme.name());
+            let Some(per_grain) = scheme.per_grain() else {
+                return Err(TestCaseError::fail(format!("{} has no per-grain step", scheme.name())));
+            };
             let mut whole = store(&grains);
             scheme.correct_and_predict(&mut whole, ending, next);
 
@@ -79,10 +81,10 @@ proptest! {
             let mut done = 0;
             for cut in cuts {
                 let (range, tail) = rest.split_at(cut - done);
-                scheme.correct_and_predict_range(range, ending, next);
+                per_grain.correct_and_predict_range(range, ending, next);
                 (rest, done) = (tail, cut);
             }
-            scheme.correct_and_predict_range(rest, ending, next);
+            per_grain.correct_and_predict_range(rest, ending, next);
             prop_assert!(bits(&whole) == bits(&ranged), "{}: ranges differ from the whole store", scheme.name());
             // and the step did something (free grains move)
             prop_assert!(bits(&whole) != bits(&store(&grains)) || grains.iter().all(|g| g.4 % 3 == 2));

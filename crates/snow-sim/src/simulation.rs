@@ -87,6 +87,8 @@ pub(crate) enum Pending {
     /// force pass; `moved` says whether a grain is then more than half the
     /// skin from where it was at the last rebuild.
     Predicted {
+        /// Length of the next step, whose first half is done (s).
+        dt: f64,
         /// A grain has moved more than half the skin.
         moved: bool,
     },
@@ -405,19 +407,21 @@ impl Simulation {
 
     /// Computes all forces. With `advance = Some(dt)` (only for a scene
     /// without bonds or point loads, whose forces the contact pass
-    /// completes, and a scheme that acts per grain), each partition's grains
-    /// are then given their closing kick and the next step's first half,
-    /// both of `dt`, within the pass; the result is whether one of them has
-    /// moved more than half the skin since the last rebuild.
+    /// completes, and a scheme with a per-grain step,
+    /// [`Integrator::per_grain`]), each partition's grains are then given
+    /// their closing kick and the next step's first half, both of `dt`,
+    /// within the pass; the result is whether one of them has moved more
+    /// than half the skin since the last rebuild.
     fn compute_forces_and_advance(&mut self, advance: Option<f64>) -> bool {
         self.wall_force.iter_mut().for_each(|f| *f = DVec3::ZERO);
         let ctx = StepContext::new(self.dt, self.time)
             .in_environment(self.environment)
             .at_physical_time(self.physical_time);
-        let (integrator, grid) = (&*self.integrator, &self.grid);
-        let finish = advance.map(|dt| {
+        let grid = &self.grid;
+        let scheme = self.integrator.per_grain();
+        let finish = advance.zip(scheme).map(|(dt, scheme)| {
             move |mut grains: KinematicsMut<'_>, first: usize| {
-                integrator.correct_and_predict_range(grains.reborrow(), dt, dt);
+                scheme.correct_and_predict_range(grains.reborrow(), dt, dt);
                 grid.moved_beyond_half_skin(grains.position, first)
             }
         });
@@ -535,12 +539,17 @@ impl Simulation {
     /// between the two is then not for reading, so only `run` defers, and
     /// never at a step the stability monitor checks. Where the contact
     /// pass completes the forces (no bonds, point loads or damping) and the
-    /// scheme acts per grain, both are done within the force pass instead,
+    /// scheme has a per-grain step ([`Integrator::per_grain`]), both are
+    /// done within the force pass instead,
     /// range by range as the forces are complete, with the check whether a
     /// grain has moved far enough for a rebuild; the result is the same
     /// bits.
     fn step_inner(&mut self, defer: bool) -> Result<(), RunError> {
-        let dt = self.dt;
+        // a step whose first half is done has the length it was begun with
+        let dt = match self.pending {
+            Pending::Predicted { dt, .. } => dt,
+            _ => self.dt,
+        };
         if dt > self.critical_dt {
             // a step that advanced within the force pass had no bonds,
             // which alone lower the critical step, so only a kick can wait
@@ -567,7 +576,7 @@ impl Simulation {
                 self.integrator.correct_and_predict(&mut self.particles, ending, dt);
                 None
             }
-            Pending::Predicted { moved } => Some(moved),
+            Pending::Predicted { moved, .. } => Some(moved),
         };
         for w in &mut self.walls {
             w.advance(dt);
@@ -586,9 +595,9 @@ impl Simulation {
         }
         let defer = defer && self.step % self.monitor_every != 0;
         let contacts_only = self.bonds.is_none() && self.loads.is_empty() && self.damping.is_none();
-        if defer && contacts_only && self.integrator.acts_per_grain() {
+        if defer && contacts_only && self.integrator.per_grain().is_some() {
             let moved = self.compute_forces_and_advance(Some(dt));
-            self.pending = Pending::Predicted { moved };
+            self.pending = Pending::Predicted { dt, moved };
         } else {
             self.compute_forces();
             self.bond_lifecycle();
