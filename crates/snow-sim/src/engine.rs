@@ -379,8 +379,13 @@ fn mark_used(history: &[f64], width: usize, used: &mut Vec<bool>) {
 /// of the first; the answers are or-ed.
 pub(crate) type Finish<'a> = dyn Fn(KinematicsMut<'_>, usize) -> bool + Sync + 'a;
 
-/// Grains per partition, at least (fewer grains make one partition).
-const GRAINS_PER_PARTITION: usize = 4096;
+/// Grains per partition, at least (fewer grains make one partition). On
+/// two threads the granular benchmark scene (20,000 grains) ran 6 % faster
+/// with the 8 partitions of 2,048 than with 4 of 4,096 (median of 14
+/// alternating pairs; faster in 11): rayon's work stealing evens out the
+/// threads better with finer pieces. One thread does 0.8 % more
+/// instructions for the extra contributions between partitions.
+const GRAINS_PER_PARTITION: usize = 2048;
 /// Most partitions.
 const MAX_PARTITIONS: usize = 8;
 
