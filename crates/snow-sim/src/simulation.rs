@@ -540,10 +540,9 @@ impl Simulation {
     /// never at a step the stability monitor checks. Where the contact
     /// pass completes the forces (no bonds, point loads or damping) and the
     /// scheme has a per-grain step ([`Integrator::per_grain`]), both are
-    /// done within the force pass instead,
-    /// range by range as the forces are complete, with the check whether a
-    /// grain has moved far enough for a rebuild; the result is the same
-    /// bits.
+    /// done within the force pass instead, range by range as the forces are
+    /// complete, with the check whether a grain has moved far enough for a
+    /// rebuild; the result is the same bits.
     fn step_inner(&mut self, defer: bool) -> Result<(), RunError> {
         // a step whose first half is done has the length it was begun with
         let dt = match self.pending {
