@@ -132,7 +132,7 @@ struct Layout {
 /// Batches are full except the last, so the laws' loops run on whole
 /// vectors.
 #[allow(clippy::too_many_arguments)]
-#[inline]
+#[inline(always)]
 fn process_pairs(
     model: &ContactModel,
     ctx: &StepContext,
@@ -210,6 +210,37 @@ fn process_pairs(
     stats
 }
 
+/// How many history values the laws keep per contact (the normal law's
+/// and the tangential law's together). The widths of the built-in laws are
+/// compile-time constants ([`Fixed`]), so that moving a contact's row is one
+/// bounds check and a fixed run of copies; any other width is [`AnyWidth`].
+trait RowWidth: Copy {
+    /// The width, values per contact.
+    fn get(self) -> usize;
+}
+
+/// A width known at compile time.
+#[derive(Clone, Copy)]
+struct Fixed<const N: usize>;
+
+impl<const N: usize> RowWidth for Fixed<N> {
+    #[inline(always)]
+    fn get(self) -> usize {
+        N
+    }
+}
+
+/// A width known only at run time.
+#[derive(Clone, Copy)]
+struct AnyWidth(usize);
+
+impl RowWidth for AnyWidth {
+    #[inline(always)]
+    fn get(self) -> usize {
+        self.0
+    }
+}
+
 /// Steps 2 and 3 of [`process_pairs`] for the touching candidates `local`.
 #[allow(clippy::too_many_arguments)]
 #[inline]
@@ -224,33 +255,61 @@ fn evaluate_batch(
     sink: &mut impl FnMut(usize, &PairForce),
     stats: &mut ChunkStats,
 ) {
-    let Layout {
-        width,
-        normal: wn,
-        tangential: wt,
-        ..
-    } = layout;
-    scratch.history.resize(wn + wt, [0.0; BATCH]);
+    // the widths of the built-in laws with a tangential spring: Hooke or
+    // Hertz (3), Walton–Braun (4)
+    macro_rules! with_width {
+        ($rows:expr) => {
+            evaluate_rows(
+                $rows, model, ctx, layout, history, local, fill, scratch, sink, stats,
+            )
+        };
+    }
+    match layout.normal + layout.tangential {
+        3 => with_width!(Fixed::<3>),
+        4 => with_width!(Fixed::<4>),
+        w => with_width!(AnyWidth(w)),
+    }
+}
+
+/// [`evaluate_batch`] for history rows of `rows` values of the laws.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn evaluate_rows(
+    rows: impl RowWidth,
+    model: &ContactModel,
+    ctx: &StepContext,
+    layout: Layout,
+    history: &mut [f64],
+    local: &[u32],
+    fill: &mut impl FnMut(usize, usize, &mut GeometryBatch),
+    scratch: &mut BatchScratch,
+    sink: &mut impl FnMut(usize, &PairForce),
+    stats: &mut ChunkStats,
+) {
+    let (width, wn, w) = (layout.width, layout.normal, rows.get());
+    scratch.history.resize(w, [0.0; BATCH]);
     let local = &local[..local.len().min(BATCH)];
     let geometry = &mut *scratch.geometry;
+    let lanes = &mut scratch.history[..w];
     // one loop gathers each contact's history and computes its geometry,
     // so that the loads of the history rows overlap with the arithmetic
     for (a, &k) in local.iter().enumerate() {
-        let row = &history[k as usize * width..][..wn + wt];
-        for (h, v) in scratch.history.iter_mut().zip(row) {
+        let row = &history[k as usize * width..][..w];
+        for (h, v) in lanes.iter_mut().zip(row) {
             h[a] = *v;
         }
         fill(a, k as usize, geometry);
     }
     geometry.set_len(local.len());
-    let (normal_history, tangential_history) = scratch.history.split_at_mut(wn);
+    let (normal_history, tangential_history) = lanes.split_at_mut(wn.min(w));
     let forces = model.evaluate(geometry, normal_history, tangential_history, ctx, &mut scratch.contact);
     stats.energy += forces.stored_energy();
     stats.active += local.len();
-    // field by field: the inner loops have a fixed trip count
-    for (f, lanes) in scratch.history.iter().enumerate() {
-        for (h, &k) in lanes.iter().zip(local) {
-            history[k as usize * width + f] = *h;
+    let lanes = &scratch.history[..w];
+    for (a, &k) in local.iter().enumerate() {
+        let row = &mut history[k as usize * width..][..w];
+        for (v, h) in row.iter_mut().zip(lanes) {
+            *v = h[a];
         }
     }
     if let Some(age) = layout.age {
@@ -271,7 +330,7 @@ fn evaluate_batch(
     }
 }
 
-/// Read-only view of what contact kinematics needs.
+/// Read-only view of what contact kinematics needs: slices of one length.
 #[derive(Clone, Copy)]
 struct Bodies<'a> {
     position: &'a [DVec3],
@@ -304,6 +363,21 @@ impl<'a> Bodies<'a> {
             radius: &radius[..n],
             inv_mass: &inv_mass[..n],
         }
+    }
+
+    /// The same view, made anew in the caller's frame. Its slices then
+    /// have one length the compiler can see, so that it checks a grain
+    /// index once for all five of them, not once per slice (a tenth of the
+    /// instructions of a contact). Call it at the start of a pass.
+    #[inline(always)]
+    fn here(&self) -> Self {
+        Self::new(
+            self.position,
+            self.velocity,
+            self.angular_velocity,
+            self.radius,
+            self.inv_mass,
+        )
     }
 
     #[inline(always)]
@@ -753,8 +827,13 @@ impl ContactEngine {
             };
             tasks.push((part, f, t, pairs, wall_rows));
         }
-        // phase 1: each partition its grain pairs and grain–wall pairs
+        // phase 1: each partition its grain pairs and grain–wall pairs.
+        // The per-contact closures are inlined by force: `process_pairs`
+        // calls them from one batch function per history width, and left
+        // to itself the compiler then calls them per contact (17 % more
+        // instructions per step on the granular benchmark scene).
         let run = |(part, f, t, pairs, wall_rows): (&mut Partition, &mut [DVec3], &mut [DVec3], PairRows, PairRows)| {
+            let bodies = bodies.here();
             let g0 = part.grains.start;
             for ((f, t), m) in f.iter_mut().zip(t.iter_mut()).zip(&mass[part.grains.clone()]) {
                 *f = gravity * *m;
@@ -783,11 +862,13 @@ impl ContactEngine {
                     let r = p0 + start..p0 + start + t.len();
                     bodies.mark_touching(&first[r.clone()], &second[r.clone()], &bonded[r], t);
                 },
+                #[inline(always)]
                 |a, k, geometry| {
                     let pair = (first[p0 + k], second[p0 + k], material[p0 + k]);
                     bodies.fill_pair(a, pair, geometry);
                 },
                 scratch,
+                #[inline(always)]
                 |k, pf| {
                     let (i, j) = (first[p0 + k], second[p0 + k]);
                     for (g, df, dt) in [(i, -pf.force, pf.torque_first), (j, pf.force, pf.torque_second)] {
@@ -818,8 +899,10 @@ impl ContactEngine {
                 wall_rows.history,
                 wall_rows.touched,
                 |start, t| bodies.mark_touching_walls(&wg[start..], &ww[start..], walls, t),
+                #[inline(always)]
                 |a, k, geometry| bodies.fill_wall(a, (wg[k], ww[k], wall_material[w0 + k]), walls, geometry),
                 scratch,
+                #[inline(always)]
                 |k, pf| {
                     let i = wg[k] as usize - g0;
                     f[i] -= pf.force;
