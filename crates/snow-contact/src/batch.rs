@@ -12,7 +12,7 @@
 use glam::DVec3;
 
 use crate::geometry::ContactGeometry;
-use crate::law::{NormalForce, TangentialForce};
+use crate::law::{NormalForce, PairForce, TangentialForce};
 
 /// Contacts per batch.
 pub const BATCH: usize = 64;
@@ -246,6 +246,50 @@ impl TangentialBatch {
     }
 }
 
+/// Forces and torques of a batch of contacts: the fields of
+/// [`PairForce`], one array per component
+/// ([`BatchForces::pair_forces`](crate::BatchForces::pair_forces)).
+#[derive(Debug, Clone)]
+pub struct PairForceBatch {
+    /// Force on j, N (its opposite acts on i).
+    pub force: VectorLanes,
+    /// Torque on i about its centre, N m.
+    pub torque_first: VectorLanes,
+    /// Torque on j about its centre, N m.
+    pub torque_second: VectorLanes,
+}
+
+impl Default for PairForceBatch {
+    fn default() -> Self {
+        let z = [[0.0; BATCH]; 3];
+        Self {
+            force: z,
+            torque_first: z,
+            torque_second: z,
+        }
+    }
+}
+
+impl PairForceBatch {
+    /// Force and torques of contact `k`.
+    #[inline(always)]
+    pub fn get(&self, k: usize) -> PairForce {
+        PairForce {
+            force: get3(&self.force, k),
+            torque_first: get3(&self.torque_first, k),
+            torque_second: get3(&self.torque_second, k),
+        }
+    }
+
+    /// Sets contact `k`.
+    #[inline(always)]
+    pub fn set(&mut self, k: usize, f: &PairForce) {
+        set3(&mut self.force, k, f.force);
+        set3(&mut self.torque_first, k, f.torque_first);
+        set3(&mut self.torque_second, k, f.torque_second);
+    }
+}
+
 /// History values per contact that [`for_each_lane`] keeps on the stack
 /// (wider histories use one heap buffer per call).
 const STACK_HISTORY: usize = 16;
@@ -312,6 +356,14 @@ mod tests {
         };
         t.set(63, &tf);
         assert_eq!(t.get(63), tf);
+        let mut p = PairForceBatch::default();
+        let pf = PairForce {
+            force: DVec3::new(1.0, 2.0, 3.0),
+            torque_first: DVec3::new(4.0, 5.0, 6.0),
+            torque_second: DVec3::new(7.0, 8.0, 9.0),
+        };
+        p.set(2, &pf);
+        assert_eq!(p.get(2), pf);
     }
 
     #[test]

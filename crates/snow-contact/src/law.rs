@@ -5,7 +5,7 @@ use std::fmt::Debug;
 use glam::DVec3;
 use snow_core::{HistoryField, MaterialTable, ParamError, StepContext};
 
-use crate::batch::{for_each_lane, GeometryBatch, Lanes, NormalBatch, TangentialBatch};
+use crate::batch::{for_each_lane, GeometryBatch, Lanes, NormalBatch, PairForceBatch, TangentialBatch};
 use crate::geometry::ContactGeometry;
 
 /// What a normal law returns for one contact.
@@ -340,6 +340,15 @@ impl BatchForces<'_> {
     /// The tangential law's results.
     pub fn tangential(&self) -> &TangentialBatch {
         self.tangential
+    }
+
+    /// Force and torques of every contact of the batch into `out`
+    /// ([`PairForce::at_contact`] lane by lane, as vector code).
+    #[inline]
+    pub fn pair_forces(&self, out: &mut PairForceBatch) {
+        for k in 0..self.len() {
+            out.set(k, &self.pair_force(k));
+        }
     }
 
     /// Force and torques of contact `k` ([`PairForce::at_contact`]).

@@ -27,7 +27,7 @@ pub mod law;
 pub mod normal;
 pub mod tangential;
 
-pub use batch::{GeometryBatch, Lanes, NormalBatch, TangentialBatch, BATCH};
+pub use batch::{GeometryBatch, Lanes, NormalBatch, PairForceBatch, TangentialBatch, BATCH};
 pub use geometry::{Body, ContactGeometry};
 pub use law::{
     BatchForces, ContactModel, ContactScratch, Frictionless, NormalForce, NormalLaw, PairForce, StiffnessQuery,

@@ -25,7 +25,9 @@
 use glam::DVec3;
 use rayon::prelude::*;
 use snow_bond::ContactState;
-use snow_contact::{Body, ContactGeometry, ContactModel, ContactScratch, GeometryBatch, Lanes, PairForce, BATCH};
+use snow_contact::{
+    Body, ContactGeometry, ContactModel, ContactScratch, GeometryBatch, Lanes, PairForce, PairForceBatch, BATCH,
+};
 use snow_core::{
     KinematicsMut, MaterialTable, MergeReport, MotionKind, NeighbourGrid, PairKey, PairStore, Particles, StepContext,
     Wall,
@@ -103,6 +105,7 @@ struct BatchScratch {
     /// The normal law's history fields, then the tangential law's.
     history: Vec<Lanes>,
     contact: ContactScratch,
+    forces: Box<PairForceBatch>,
 }
 
 /// History layout of one pair: the normal law's values, then the
@@ -318,6 +321,9 @@ fn evaluate_rows(
             history[k as usize * width + age] += ctx.rate_dt();
         }
     }
+    // the forces and torques as vector code, then handed on one by one
+    let pair = &mut *scratch.forces;
+    forces.pair_forces(pair);
     for (a, &k) in local.iter().enumerate() {
         let k = k as usize;
         // overlap / R* > worst, without a division per contact
@@ -326,7 +332,7 @@ fn evaluate_rows(
             stats.worst_ratio = overlap / radius;
             stats.worst_local = k;
         }
-        sink(k, &forces.pair_force(a));
+        sink(k, &pair.get(a));
     }
 }
 
