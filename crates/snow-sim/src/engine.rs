@@ -402,13 +402,18 @@ impl<'a> Bodies<'a> {
     ///
     /// Scalar on purpose: as vector code the loads of the grains become
     /// gathers, which made the whole step 20 % slower on this machine.
-    #[inline(always)]
+    ///
+    /// A function of its own, called once per chunk: inlined into the
+    /// force pass, its loop reloaded pointers from the stack for want of
+    /// registers.
+    #[inline(never)]
     fn mark_touching(&self, first: &[u32], second: &[u32], bonded: &[bool], touching: &mut [bool]) {
-        for (((t, &i), &j), &b) in touching.iter_mut().zip(first).zip(second).zip(bonded) {
+        let b = self.here();
+        for (((t, &i), &j), &bonded) in touching.iter_mut().zip(first).zip(second).zip(bonded) {
             let (i, j) = (i as usize, j as usize);
-            let reach = self.radius[i] + self.radius[j];
-            let dist2 = (self.position[j] - self.position[i]).length_squared();
-            *t = (dist2 < reach * reach) & (dist2 > 0.0) & !b;
+            let reach = b.radius[i] + b.radius[j];
+            let dist2 = (b.position[j] - b.position[i]).length_squared();
+            *t = (dist2 < reach * reach) & (dist2 > 0.0) & !bonded;
         }
     }
 
