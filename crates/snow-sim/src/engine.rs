@@ -85,7 +85,8 @@ struct ChunkStats {
     energy: f64,
     active: usize,
     worst_ratio: f64,
-    worst_local: usize,
+    /// First member of the contact of the largest overlap ratio.
+    worst_first: u32,
 }
 
 /// Reusable buffers of the force pass: the touching flags of a chunk of
@@ -128,9 +129,11 @@ struct Layout {
 ///    touched at the last pass, `touched[k]`) is cleared;
 /// 2. the touching candidates are collected into batches of [`BATCH`];
 ///    for each candidate k in lane a, its history is gathered (one array
-///    per field) and `fill(a, k, geometry)` writes its kinematics;
+///    per field) and `fill(a, k, geometry)` writes its kinematics and
+///    returns its two members;
 /// 3. the contact model runs on the batch, the history is written back,
-///    and `sink(k, force)` receives the force of each candidate in order.
+///    and `sink(members, force)` receives the force of each candidate in
+///    order.
 ///
 /// Batches are full except the last, so the laws' loops run on whole
 /// vectors.
@@ -143,9 +146,9 @@ fn process_pairs(
     history: &mut [f64],
     touched: &mut [bool],
     mut touching: impl FnMut(usize, &mut [bool]),
-    mut fill: impl FnMut(usize, usize, &mut GeometryBatch),
+    mut fill: impl FnMut(usize, usize, &mut GeometryBatch) -> [u32; 2],
     scratch: &mut ChunkScratch,
-    mut sink: impl FnMut(usize, &PairForce),
+    mut sink: impl FnMut([u32; 2], &PairForce),
 ) -> ChunkStats {
     let width = layout.width;
     let n = (history.len() / width).min(touched.len());
@@ -253,9 +256,9 @@ fn evaluate_batch(
     layout: Layout,
     history: &mut [f64],
     local: &[u32],
-    fill: &mut impl FnMut(usize, usize, &mut GeometryBatch),
+    fill: &mut impl FnMut(usize, usize, &mut GeometryBatch) -> [u32; 2],
     scratch: &mut BatchScratch,
-    sink: &mut impl FnMut(usize, &PairForce),
+    sink: &mut impl FnMut([u32; 2], &PairForce),
     stats: &mut ChunkStats,
 ) {
     // the widths of the built-in laws with a tangential spring: Hooke or
@@ -284,9 +287,9 @@ fn evaluate_rows(
     layout: Layout,
     history: &mut [f64],
     local: &[u32],
-    fill: &mut impl FnMut(usize, usize, &mut GeometryBatch),
+    fill: &mut impl FnMut(usize, usize, &mut GeometryBatch) -> [u32; 2],
     scratch: &mut BatchScratch,
-    sink: &mut impl FnMut(usize, &PairForce),
+    sink: &mut impl FnMut([u32; 2], &PairForce),
     stats: &mut ChunkStats,
 ) {
     let (width, wn, w) = (layout.width, layout.normal, rows.get());
@@ -294,14 +297,15 @@ fn evaluate_rows(
     let local = &local[..local.len().min(BATCH)];
     let geometry = &mut *scratch.geometry;
     let lanes = &mut scratch.history[..w];
+    let mut members = [[0u32; 2]; BATCH];
     // one loop gathers each contact's history and computes its geometry,
     // so that the loads of the history rows overlap with the arithmetic
-    for (a, &k) in local.iter().enumerate() {
+    for ((a, &k), m) in local.iter().enumerate().zip(&mut members) {
         let row = &history[k as usize * width..][..w];
         for (h, v) in lanes.iter_mut().zip(row) {
             h[a] = *v;
         }
-        fill(a, k as usize, geometry);
+        *m = fill(a, k as usize, geometry);
     }
     geometry.set_len(local.len());
     let (normal_history, tangential_history) = lanes.split_at_mut(wn.min(w));
@@ -324,15 +328,14 @@ fn evaluate_rows(
     // the forces and torques as vector code, then handed on one by one
     let pair = &mut *scratch.forces;
     forces.pair_forces(pair);
-    for (a, &k) in local.iter().enumerate() {
-        let k = k as usize;
+    for (a, &m) in members[..local.len()].iter().enumerate() {
         // overlap / R* > worst, without a division per contact
         let (overlap, radius) = (geometry.overlap[a], geometry.effective_radius[a]);
         if overlap > stats.worst_ratio * radius {
             stats.worst_ratio = overlap / radius;
-            stats.worst_local = k;
+            stats.worst_first = m[0];
         }
-        sink(k, &pair.get(a));
+        sink(m, &pair.get(a));
     }
 }
 
@@ -418,14 +421,16 @@ impl<'a> Bodies<'a> {
     }
 
     /// Writes the kinematics of the touching pair (i, j) of material
-    /// pair `material` into lane `a` of `geometry`. (Gathering the grains'
+    /// pair `material` into lane `a` of `geometry`; returns `[i, j]`.
+    /// (Gathering the grains'
     /// states into lanes first and computing the geometry as vector code
     /// was 3 % slower: the round trip through the lanes cost more than the
     /// arithmetic it saved.)
     #[inline(always)]
-    fn fill_pair(&self, a: usize, (i, j, material): (u32, u32, u32), geometry: &mut GeometryBatch) {
+    fn fill_pair(&self, a: usize, (i, j, material): (u32, u32, u32), geometry: &mut GeometryBatch) -> [u32; 2] {
         let g = ContactGeometry::touching_spheres(&self.get(i as usize), &self.get(j as usize), material);
         geometry.write(a, &g);
+        [i, j]
     }
 
     /// Sets `touching[k]` for the grains `grains[k]` that overlap wall
@@ -438,11 +443,18 @@ impl<'a> Bodies<'a> {
     }
 
     /// Writes the kinematics of the touching grain–wall pair (grain, wall,
-    /// material pair) into lane `a` of `geometry`.
+    /// material pair) into lane `a` of `geometry`; returns `[grain, wall]`.
     #[inline(always)]
-    fn fill_wall(&self, a: usize, (i, w, material): (u32, u32, u32), walls: &[Wall], geometry: &mut GeometryBatch) {
+    fn fill_wall(
+        &self,
+        a: usize,
+        (i, w, material): (u32, u32, u32),
+        walls: &[Wall],
+        geometry: &mut GeometryBatch,
+    ) -> [u32; 2] {
         let g = ContactGeometry::touching_wall(&self.get(i as usize), &walls[w as usize], material);
         geometry.write(a, &g);
+        [i, w]
     }
 }
 
@@ -855,7 +867,9 @@ impl ContactEngine {
             part.wall_force.clear();
             part.wall_force.resize(walls.len(), DVec3::ZERO);
             part.stats = ForceStats::default();
-            let (own, p0, w0) = (part.grains.clone(), part.pairs.start, part.walls.start);
+            let (p0, w0) = (part.pairs.start, part.walls.start);
+            // one length for both, seen by the compiler
+            let t = &mut t[..f.len()];
             let Partition {
                 foreign,
                 wall_force,
@@ -876,16 +890,19 @@ impl ContactEngine {
                 #[inline(always)]
                 |a, k, geometry| {
                     let pair = (first[p0 + k], second[p0 + k], material[p0 + k]);
-                    bodies.fill_pair(a, pair, geometry);
+                    bodies.fill_pair(a, pair, geometry)
                 },
                 scratch,
                 #[inline(always)]
-                |k, pf| {
-                    let (i, j) = (first[p0 + k], second[p0 + k]);
+                |[i, j], pf| {
                     for (g, df, dt) in [(i, -pf.force, pf.torque_first), (j, pf.force, pf.torque_second)] {
-                        if own.contains(&(g as usize)) {
-                            f[g as usize - g0] += df;
-                            t[g as usize - g0] += dt;
+                        // an own grain's index in `f` and `t` (one check for
+                        // both: they have one length); a grain below the
+                        // partition wraps round to beyond it
+                        let own = (g as usize).wrapping_sub(g0);
+                        if let Some(f) = f.get_mut(own) {
+                            *f += df;
+                            t[own] += dt;
                         } else {
                             foreign[owner_of(g as usize)].push(Foreign {
                                 grain: g,
@@ -898,7 +915,7 @@ impl ContactEngine {
             );
             stats.grain_contacts += s.active;
             if s.active > 0 {
-                stats.add(&s, first[p0 + s.worst_local]);
+                stats.add(&s, s.worst_first);
             }
             // the grain of a grain–wall pair is always the partition's own
             let wr = w0..w0 + wall_rows.touched.len();
@@ -914,16 +931,16 @@ impl ContactEngine {
                 |a, k, geometry| bodies.fill_wall(a, (wg[k], ww[k], wall_material[w0 + k]), walls, geometry),
                 scratch,
                 #[inline(always)]
-                |k, pf| {
-                    let i = wg[k] as usize - g0;
+                |[i, w], pf| {
+                    let i = i as usize - g0;
                     f[i] -= pf.force;
                     t[i] += pf.torque_first;
-                    wall_force[ww[k] as usize] += pf.force;
+                    wall_force[w as usize] += pf.force;
                 },
             );
             stats.wall_contacts += s.active;
             if s.active > 0 {
-                stats.add(&s, wg[s.worst_local]);
+                stats.add(&s, s.worst_first);
             }
         };
         let parallel = rayon::current_num_threads() > 1 && parts > 1;
@@ -1009,7 +1026,7 @@ impl ContactEngine {
             },
             |a, k, geometry| bodies.fill_pair(a, (first[k], second[k], self.pair_material[k]), geometry),
             &mut scratch,
-            |k, pf| visit(first[k] as usize, Partner::Grain(second[k] as usize), pf),
+            |[i, j], pf| visit(i as usize, Partner::Grain(j as usize), pf),
         );
         let (grains, wall_of) = (self.walls.first(), self.walls.second());
         process_pairs(
@@ -1021,7 +1038,7 @@ impl ContactEngine {
             |start, t| bodies.mark_touching_walls(&grains[start..], &wall_of[start..], walls, t),
             |a, k, geometry| bodies.fill_wall(a, (grains[k], wall_of[k], self.wall_material[k]), walls, geometry),
             &mut scratch,
-            |k, pf| visit(grains[k] as usize, Partner::Wall(wall_of[k] as usize), pf),
+            |[i, w], pf| visit(i as usize, Partner::Wall(w as usize), pf),
         );
     }
 }
