@@ -867,7 +867,15 @@ impl ContactEngine {
             part.wall_force.clear();
             part.wall_force.resize(walls.len(), DVec3::ZERO);
             part.stats = ForceStats::default();
-            let (p0, w0) = (part.pairs.start, part.walls.start);
+            let w0 = part.walls.start;
+            // the partition's pairs, cut by one range: one length for all
+            // three, so that a pair index is checked once
+            let own_pairs = part.pairs.clone();
+            let (first, second, material) = (
+                &first[own_pairs.clone()],
+                &second[own_pairs.clone()],
+                &material[own_pairs],
+            );
             // one length for both, seen by the compiler
             let t = &mut t[..f.len()];
             let Partition {
@@ -884,12 +892,12 @@ impl ContactEngine {
                 pairs.history,
                 pairs.touched,
                 |start, t| {
-                    let r = p0 + start..p0 + start + t.len();
+                    let r = start..start + t.len();
                     bodies.mark_touching(&first[r.clone()], &second[r.clone()], &bonded[r], t);
                 },
                 #[inline(always)]
                 |a, k, geometry| {
-                    let pair = (first[p0 + k], second[p0 + k], material[p0 + k]);
+                    let pair = (first[k], second[k], material[k]);
                     bodies.fill_pair(a, pair, geometry)
                 },
                 scratch,
