@@ -44,8 +44,6 @@ pub struct GeometryBatch {
     pub normal: VectorLanes,
     /// Overlap δ, m.
     pub overlap: Lanes,
-    /// Contact point, m.
-    pub contact_point: VectorLanes,
     /// Distances from the centres of i and j to the contact point, m.
     pub lever: [Lanes; 2],
     /// Rate of growth of the overlap, m/s.
@@ -67,7 +65,6 @@ impl Default for GeometryBatch {
             len: 0,
             normal: [z; 3],
             overlap: z,
-            contact_point: [z; 3],
             lever: [z; 2],
             approach_velocity: z,
             tangential_velocity: [z; 3],
@@ -107,7 +104,6 @@ impl GeometryBatch {
     pub fn write(&mut self, k: usize, g: &ContactGeometry) {
         set3(&mut self.normal, k, g.normal);
         self.overlap[k] = g.overlap;
-        set3(&mut self.contact_point, k, g.contact_point);
         self.lever[0][k] = g.lever[0];
         self.lever[1][k] = g.lever[1];
         self.approach_velocity[k] = g.approach_velocity;
@@ -139,7 +135,6 @@ impl GeometryBatch {
         ContactGeometry {
             normal: get3(&self.normal, k),
             overlap: self.overlap[k],
-            contact_point: get3(&self.contact_point, k),
             lever: [self.lever[0][k], self.lever[1][k]],
             approach_velocity: self.approach_velocity[k],
             tangential_velocity: get3(&self.tangential_velocity, k),
@@ -328,7 +323,6 @@ mod tests {
         let g = ContactGeometry {
             normal: DVec3::new(0.0, 0.6, 0.8),
             overlap: 1e-5,
-            contact_point: DVec3::new(1.0, 2.0, 3.0),
             lever: [0.4, 0.5],
             approach_velocity: -0.1,
             tangential_velocity: DVec3::new(0.3, -0.2, 0.1),

@@ -30,8 +30,6 @@ pub struct ContactGeometry {
     pub normal: DVec3,
     /// Overlap δ = r_i + r_j − |x_j − x_i| (m); positive in contact.
     pub overlap: f64,
-    /// Contact point, m: mid-way through the overlap on the line of centres.
-    pub contact_point: DVec3,
     /// Distances from the centres of i and j to the contact point, m
     /// (`r − δ/2` each; 0 for the wall side).
     pub lever: [f64; 2],
@@ -48,6 +46,14 @@ pub struct ContactGeometry {
 }
 
 impl ContactGeometry {
+    /// The contact point (m), mid-way through the overlap on the line of
+    /// centres, for the first member's centre `first_centre` (m). Not
+    /// stored: a contact law sees only relative quantities, so that it
+    /// gives the same force wherever the pair is.
+    pub fn contact_point(&self, first_centre: DVec3) -> DVec3 {
+        first_centre + self.lever[0] * self.normal
+    }
+
     /// Kinematics of two spheres, or `None` if they do not overlap.
     #[inline]
     pub fn sphere_sphere(i: &Body, j: &Body, material_pair: u32) -> Option<Self> {
@@ -77,7 +83,6 @@ impl ContactGeometry {
         Self {
             normal: n,
             overlap,
-            contact_point: i.position + lever_i * n,
             lever: [lever_i, lever_j],
             approach_velocity: -vn,
             tangential_velocity: v_rel - vn * n,
@@ -114,7 +119,6 @@ impl ContactGeometry {
         Self {
             normal: n,
             overlap,
-            contact_point: i.position + lever_i * n,
             lever: [lever_i, 0.0],
             approach_velocity: -vn,
             tangential_velocity: v_rel - vn * n,
@@ -148,7 +152,7 @@ mod tests {
         assert_eq!(g.normal, DVec3::X);
         assert!((g.approach_velocity - 2.0).abs() < 1e-12);
         assert!(g.tangential_velocity.length() < 1e-12);
-        assert!((g.contact_point.x - 0.95).abs() < 1e-12);
+        assert!((g.contact_point(a.position).x - 0.95).abs() < 1e-12);
         assert_eq!(g.effective_mass, 0.5);
         assert_eq!(g.effective_radius, 0.5);
         let far = body(DVec3::new(2.0, 0.0, 0.0), DVec3::ZERO, DVec3::ZERO);
