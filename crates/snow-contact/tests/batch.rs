@@ -41,7 +41,7 @@ fn contact() -> impl Strategy<Value = (ContactGeometry, [f64; 8])> {
             let geometry = ContactGeometry {
                 normal: n,
                 overlap,
-                                lever: [radius - 0.5 * overlap, radius - 0.5 * overlap],
+                lever: [radius - 0.5 * overlap, radius - 0.5 * overlap],
                 approach_velocity: approach,
                 tangential_velocity: v - v.dot(n) * n,
                 effective_radius: 0.5 * radius,

@@ -17,7 +17,7 @@ fn geometry(overlap: f64, vt: DVec3) -> ContactGeometry {
     ContactGeometry {
         normal: DVec3::Z,
         overlap,
-                lever: [1e-3, 1e-3],
+        lever: [1e-3, 1e-3],
         approach_velocity: 0.0,
         tangential_velocity: DVec3::new(vt.x, vt.y, 0.0),
         effective_radius: 0.5e-3,
