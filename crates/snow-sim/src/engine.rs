@@ -328,13 +328,26 @@ fn evaluate_rows(
     // the forces and torques as vector code, then handed on one by one
     let pair = &mut *scratch.forces;
     forces.pair_forces(pair);
-    for (a, &m) in members[..local.len()].iter().enumerate() {
-        // overlap / R* > worst, without a division per contact
-        let (overlap, radius) = (geometry.overlap[a], geometry.effective_radius[a]);
-        if overlap > stats.worst_ratio * radius {
-            stats.worst_ratio = overlap / radius;
-            stats.worst_first = m[0];
+    let members = &members[..local.len()];
+    // overlap / R* > worst, without a division per contact: first whether
+    // any contact of the batch exceeds it (vector code; rarely true once a
+    // few batches are done), then which
+    let n = members.len();
+    let (overlap, radius) = (&geometry.overlap[..n], &geometry.effective_radius[..n]);
+    let worst = stats.worst_ratio;
+    if overlap
+        .iter()
+        .zip(radius)
+        .fold(false, |any, (&o, &r)| any | (o > worst * r))
+    {
+        for ((&o, &r), m) in overlap.iter().zip(radius).zip(members) {
+            if o > stats.worst_ratio * r {
+                stats.worst_ratio = o / r;
+                stats.worst_first = m[0];
+            }
         }
+    }
+    for (a, &m) in members.iter().enumerate() {
         sink(m, &pair.get(a));
     }
 }
