@@ -882,12 +882,13 @@ impl ContactEngine {
             part.stats = ForceStats::default();
             let w0 = part.walls.start;
             // the partition's pairs, cut by one range: one length for all
-            // three, so that a pair index is checked once
+            // their arrays, so that a pair index is checked once
             let own_pairs = part.pairs.clone();
-            let (first, second, material) = (
+            let (first, second, material, bonded) = (
                 &first[own_pairs.clone()],
                 &second[own_pairs.clone()],
-                &material[own_pairs],
+                &material[own_pairs.clone()],
+                &bonded[own_pairs],
             );
             // one length for both, seen by the compiler
             let t = &mut t[..f.len()];
@@ -1066,9 +1067,63 @@ impl ContactEngine {
 
 #[cfg(test)]
 mod tests {
+    use glam::DVec3;
     use proptest::prelude::*;
+    use snow_contact::normal::{Damping, LinearSpringDashpot};
+    use snow_contact::{ContactModel, Frictionless};
+    use snow_core::{Material, MaterialTable, NeighbourGrid, ParticleSpec, Particles, StepContext};
 
-    use super::balanced_bounds;
+    use super::{balanced_bounds, ContactEngine};
+
+    #[test]
+    fn a_bonded_pair_has_no_contact_force_in_any_partition() {
+        // a row of 5,000 overlapping grains: two partitions
+        let materials = MaterialTable::single(Material::ICE).expect("valid");
+        let (r, n) = (0.5e-3, 5000);
+        let mut particles = Particles::new();
+        for g in 0..n {
+            let x = DVec3::new(g as f64 * 1.9 * r, 0.0, 0.0);
+            particles.add(ParticleSpec::new(x, r), &materials).expect("valid");
+        }
+        let mut model = ContactModel::new(
+            Box::new(LinearSpringDashpot::new(1.0e5, Damping::Rate(0.0)).expect("valid")),
+            Box::new(Frictionless),
+        );
+        model.prepare(&materials).expect("valid");
+        let mut grid = NeighbourGrid::new(0.1 * r).expect("valid");
+        grid.build(&particles.position, particles.radius());
+        let mut engine = ContactEngine::new(&model, false);
+        engine.rebuild(&particles, &grid, &[], &materials, |_| false);
+        assert!(engine.partitions.len() > 1, "{} partitions", engine.partitions.len());
+        // the last pair of the store is owned by the last partition
+        let last = engine.pairs().len() - 1;
+        let (i, j) = (
+            engine.pairs().first()[last] as usize,
+            engine.pairs().second()[last] as usize,
+        );
+        engine.mark_bonded(last);
+        let ctx = StepContext::new(1.0e-7, 0.0);
+        let (stats, _) = engine.compute(&model, &ctx, &mut particles, DVec3::ZERO, &[], &mut [], None);
+        assert_eq!(
+            stats.grain_contacts,
+            n - 2,
+            "every neighbour pair touches but the bonded one"
+        );
+        // the grains of the bonded pair feel only their other neighbour
+        let push = 1.0e5 * 0.1 * r;
+        for g in [i, j] {
+            let others = [g.wrapping_sub(1), g + 1]
+                .into_iter()
+                .filter(|&o| o < n && o != i && o != j)
+                .count();
+            let expected = if others == 0 { 0.0 } else { push };
+            let f = particles.force[g].length();
+            assert!(
+                (f - expected).abs() < 1e-9 * push,
+                "grain {g}: force {f} N, expected {expected} N"
+            );
+        }
+    }
 
     proptest! {
         #[test]
