@@ -247,7 +247,10 @@ impl RowWidth for AnyWidth {
     }
 }
 
-/// Steps 2 and 3 of [`process_pairs`] for the touching candidates `local`.
+/// Steps 2 and 3 of [`process_pairs`] for the touching candidates `local`:
+/// picks the row width and hands on to [`evaluate_rows`]. A function of
+/// its own on purpose: with this dispatch in a closure of `process_pairs`,
+/// the compiler inlined less and the step took 10 % more instructions.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 fn evaluate_batch(
