@@ -438,10 +438,9 @@ impl<'a> Bodies<'a> {
 
     /// Writes the kinematics of the touching pair (i, j) of material
     /// pair `material` into lane `a` of `geometry`; returns `[i, j]`.
-    /// (Gathering the grains'
-    /// states into lanes first and computing the geometry as vector code
-    /// was 3 % slower: the round trip through the lanes cost more than the
-    /// arithmetic it saved.)
+    /// (Gathering the grains' states into lanes first and computing the
+    /// geometry as vector code was 3 % slower: the round trip through the
+    /// lanes cost more than the arithmetic it saved.)
     #[inline(always)]
     fn fill_pair(&self, a: usize, (i, j, material): (u32, u32, u32), geometry: &mut GeometryBatch) -> [u32; 2] {
         let g = ContactGeometry::touching_spheres(&self.get(i as usize), &self.get(j as usize), material);
