@@ -7,10 +7,12 @@
 
 use glam::DVec3;
 use proptest::prelude::*;
-use snow_contact::batch::{GeometryBatch, Lanes, NormalBatch, TangentialBatch, BATCH};
+use snow_contact::batch::{GeometryBatch, Lanes, NormalBatch, PairForceBatch, TangentialBatch, BATCH};
 use snow_contact::normal::{Damping, Hertz, LinearSpringDashpot, WaltonBraun};
 use snow_contact::tangential::{CoulombSpring, Mindlin, WaltonBraunFriction};
-use snow_contact::{ContactGeometry, Frictionless, NormalForce, NormalLaw, TangentialLaw};
+use snow_contact::{
+    ContactGeometry, ContactModel, ContactScratch, Frictionless, NormalForce, NormalLaw, PairForce, TangentialLaw,
+};
 use snow_core::{Material, MaterialTable, StepContext};
 
 /// Two materials, so that contacts have four material pairs.
@@ -129,6 +131,35 @@ proptest! {
                     prop_assert_eq!(history[f][k], *v, "{} history {} of contact {}", law.name(), f, k);
                 }
             }
+        }
+    }
+
+    #[test]
+    fn batch_pair_forces_are_the_forces_applied_at_each_contact(
+        contacts in prop::collection::vec(contact(), 1..=BATCH),
+    ) {
+        let ctx = StepContext::new(1e-7, 0.0);
+        let geometries: Vec<ContactGeometry> = contacts.iter().map(|c| c.0).collect();
+        let batch = GeometryBatch::from_contacts(&geometries);
+        let mut model = ContactModel::new(
+            Box::new(WaltonBraun::from_restitution(1.0e5, 0.5).expect("valid")),
+            Box::new(CoulombSpring::new(2.0e4).expect("valid")),
+        );
+        model.prepare(&materials()).expect("valid");
+        let (wn, wt) = (model.normal_history_len(), model.tangential_history_len());
+        let mut history = lanes(&contacts, wn + wt);
+        for h in history.iter_mut().take(wn) {
+            h.iter_mut().for_each(|v| *v = v.abs());
+        }
+        let (normal_history, tangential_history) = history.split_at_mut(wn);
+        let mut scratch = ContactScratch::default();
+        let forces = model.evaluate(&batch, normal_history, tangential_history, &ctx, &mut scratch);
+        let mut out = PairForceBatch::default();
+        forces.pair_forces(&mut out);
+        for (k, g) in geometries.iter().enumerate() {
+            let tangential = forces.tangential().get(k).force;
+            let one = PairForce::at_contact(g, forces.normal().force[k], tangential);
+            prop_assert_eq!(out.get(k), one, "contact {}", k);
         }
     }
 
