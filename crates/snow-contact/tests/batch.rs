@@ -54,6 +54,12 @@ fn contact() -> impl Strategy<Value = (ContactGeometry, [f64; 8])> {
         })
 }
 
+/// The kinematics of `contacts` as one batch.
+fn batch_of(contacts: &[(ContactGeometry, [f64; 8])]) -> GeometryBatch {
+    let geometries: Vec<ContactGeometry> = contacts.iter().map(|c| c.0).collect();
+    GeometryBatch::from_contacts(&geometries)
+}
+
 /// The history of `contacts` for a law of `width` fields, one array per
 /// field; the first history value of a Walton–Braun law must be a largest
 /// overlap, so it is made positive.
@@ -109,8 +115,7 @@ proptest! {
         contacts in prop::collection::vec(contact(), 1..=BATCH),
     ) {
         let ctx = StepContext::new(1e-7, 0.0);
-        let geometries: Vec<ContactGeometry> = contacts.iter().map(|c| c.0).collect();
-        let batch = GeometryBatch::from_contacts(&geometries);
+        let batch = batch_of(&contacts);
         for law in normal_laws() {
             let w = law.history_len();
             let mut history = lanes(&contacts, w);
@@ -139,8 +144,7 @@ proptest! {
         contacts in prop::collection::vec(contact(), 1..=BATCH),
     ) {
         let ctx = StepContext::new(1e-7, 0.0);
-        let geometries: Vec<ContactGeometry> = contacts.iter().map(|c| c.0).collect();
-        let batch = GeometryBatch::from_contacts(&geometries);
+        let batch = batch_of(&contacts);
         let mut model = ContactModel::new(
             Box::new(WaltonBraun::from_restitution(1.0e5, 0.5).expect("valid")),
             Box::new(CoulombSpring::new(2.0e4).expect("valid")),
@@ -156,7 +160,7 @@ proptest! {
         let forces = model.evaluate(&batch, normal_history, tangential_history, &ctx, &mut scratch);
         let mut out = PairForceBatch::default();
         forces.pair_forces(&mut out);
-        for (k, g) in geometries.iter().enumerate() {
+        for (k, (g, _)) in contacts.iter().enumerate() {
             let tangential = forces.tangential().get(k).force;
             let one = PairForce::at_contact(g, forces.normal().force[k], tangential);
             prop_assert_eq!(out.get(k), one, "contact {}", k);
@@ -169,8 +173,7 @@ proptest! {
         normal_force in prop::collection::vec(0.0f64..1.0, BATCH),
     ) {
         let ctx = StepContext::new(1e-7, 0.0);
-        let geometries: Vec<ContactGeometry> = contacts.iter().map(|c| c.0).collect();
-        let batch = GeometryBatch::from_contacts(&geometries);
+        let batch = batch_of(&contacts);
         let mut normal = NormalBatch::default();
         for (k, f) in normal_force.iter().enumerate() {
             normal.set(k, &NormalForce { force: *f, stiffness: 1.0e5, energy: 0.0 });
