@@ -71,11 +71,11 @@ impl ForceStats {
         }
     }
 
-    fn add(&mut self, c: &ChunkStats, grain: u32) {
+    fn add(&mut self, c: &ChunkStats) {
         self.stored_energy += c.energy;
         if c.worst_ratio > self.worst_overlap {
             self.worst_overlap = c.worst_ratio;
-            self.worst_grain = grain;
+            self.worst_grain = c.worst_first;
         }
     }
 }
@@ -939,7 +939,7 @@ impl ContactEngine {
             );
             stats.grain_contacts += s.active;
             if s.active > 0 {
-                stats.add(&s, s.worst_first);
+                stats.add(&s);
             }
             // the grain of a grain–wall pair is always the partition's own
             let wr = w0..w0 + wall_rows.touched.len();
@@ -964,7 +964,7 @@ impl ContactEngine {
             );
             stats.wall_contacts += s.active;
             if s.active > 0 {
-                stats.add(&s, s.worst_first);
+                stats.add(&s);
             }
         };
         let parallel = rayon::current_num_threads() > 1 && parts > 1;
