@@ -970,11 +970,12 @@ impl ContactEngine {
         let threads = rayon::current_num_threads();
         let parallel = threads > 1 && parts > 1;
         // the partitions in blocks of one thread's share (rayon hands each
-        // thread a contiguous piece of the list), each block swept from its
-        // last partition to its first: phase 2, which goes from first to
-        // last, then begins on the grains still in cache, and the next
-        // pass's phase 1 on those phase 2 left there. The partitions are
-        // independent in phase 1, so the order changes no bits.
+        // thread a contiguous piece of the list: on two threads, a half),
+        // each block swept from its last partition to its first: phase 2,
+        // which goes from first to last, then begins on the grains still in
+        // cache, and the next pass's phase 1 on those phase 2 left there.
+        // The partitions are independent in phase 1, so the order changes
+        // no bits.
         let share = parts.div_ceil(threads.min(parts));
         for block in tasks.chunks_mut(share) {
             block.reverse();
