@@ -12,7 +12,7 @@ use snow_dem::sim::scene::{jittered_lattice, SplitMix64};
 type Outcome = (Vec<[u64; 3]>, Vec<[u64; 3]>, u64, usize);
 
 fn run(threads: usize, bonded: bool, aging: bool) -> Outcome {
-    run_with(threads, bonded, aging, false, Box::new(VelocityVerlet::new()))
+    run_with(threads, false, bonded, aging, false, Box::new(VelocityVerlet::new()))
 }
 
 /// Velocity Verlet as a user's scheme would be written with the provided
@@ -39,12 +39,20 @@ impl Integrator for WholeStore {
     }
 }
 
-/// The scene advanced by `Simulation::run` or, `stepwise`, by as many
-/// `Simulation::step` calls (`run` does a step's closing kick in one pass
-/// with the next step's drift, and without bonds both within the force
-/// pass, partition by partition; single steps do not), integrated by
-/// `scheme`.
-fn run_with(threads: usize, bonded: bool, aging: bool, stepwise: bool, scheme: Box<dyn Integrator>) -> Outcome {
+/// The scene on `threads` threads (bound to cores if `pinned`) advanced
+/// by `Simulation::run` or, `stepwise`, by as many `Simulation::step`
+/// calls (`run` does a step's closing kick in one pass with the next
+/// step's drift, and without bonds both within the force pass, partition
+/// by partition; single steps do not), integrated by `scheme`.
+#[allow(clippy::fn_params_excessive_bools)]
+fn run_with(
+    threads: usize,
+    pinned: bool,
+    bonded: bool,
+    aging: bool,
+    stepwise: bool,
+    scheme: Box<dyn Integrator>,
+) -> Outcome {
     let r = 0.5e-3;
     let materials = MaterialTable::single(Material::ICE).expect("valid");
     let mut grains = Particles::new();
@@ -83,6 +91,7 @@ fn run_with(threads: usize, bonded: bool, aging: bool, stepwise: bool, scheme: B
         )
         .gravity(DVec3::new(0.0, 0.0, -9.81))
         .threads(threads)
+        .pin_threads(pinned)
         .build()
         .expect("valid");
     let advance = |sim: &mut Simulation, steps: u64| {
@@ -152,6 +161,12 @@ fn one_two_and_three_threads_give_identical_bits() {
 }
 
 #[test]
+fn threads_pinned_to_cores_give_the_bits_of_free_ones() {
+    let pinned = run_with(2, true, false, false, false, Box::new(VelocityVerlet::new()));
+    assert_same_bits(&run(2, false, false), &pinned, "2 free and 2 pinned threads");
+}
+
+#[test]
 fn breaking_bonds_give_identical_bits_for_one_and_two_threads() {
     assert_same_bits(&run(1, true, false), &run(2, true, false), "1 and 2 threads");
 }
@@ -164,8 +179,8 @@ fn creeping_and_sintering_bonds_give_identical_bits_for_one_and_two_threads() {
 #[test]
 fn a_run_gives_the_bits_of_its_steps_one_by_one() {
     for (bonded, aging) in [(false, false), (true, true)] {
-        let whole = run_with(2, bonded, aging, false, Box::new(VelocityVerlet::new()));
-        let stepwise = run_with(2, bonded, aging, true, Box::new(VelocityVerlet::new()));
+        let whole = run_with(2, false, bonded, aging, false, Box::new(VelocityVerlet::new()));
+        let stepwise = run_with(2, false, bonded, aging, true, Box::new(VelocityVerlet::new()));
         assert_same_bits(&whole, &stepwise, &format!("run and single steps, bonded {bonded}"));
     }
 }
@@ -175,7 +190,14 @@ fn a_scheme_without_a_per_grain_step_is_integrated_with_the_same_bits() {
     assert!(WholeStore(VelocityVerlet::new()).per_grain().is_none());
     assert!(VelocityVerlet::new().per_grain().is_some());
     let built_in = run(2, false, false);
-    let plain = run_with(2, false, false, false, Box::new(WholeStore(VelocityVerlet::new())));
+    let plain = run_with(
+        2,
+        false,
+        false,
+        false,
+        false,
+        Box::new(WholeStore(VelocityVerlet::new())),
+    );
     assert_same_bits(
         &built_in,
         &plain,

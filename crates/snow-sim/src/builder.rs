@@ -46,6 +46,7 @@ impl Default for TimeStep {
 /// | integrator | [`VelocityVerlet`] |
 /// | Verlet skin | 0.1 × largest diameter |
 /// | threads | rayon's global pool |
+/// | thread placement | left to the operating system |
 /// | local damping | off |
 /// | stability checks | every 10 steps (and before every observation) |
 /// | environment | −10 °C, time scale S = 1 |
@@ -83,6 +84,7 @@ pub struct SimulationBuilder {
     integrator: Box<dyn Integrator>,
     skin: Option<f64>,
     threads: Option<usize>,
+    pin_threads: bool,
     damping: Option<LocalDamping>,
     monitor: StabilityMonitor,
     monitor_every: u64,
@@ -140,6 +142,7 @@ impl SimulationBuilder {
             integrator: Box::new(VelocityVerlet::new()),
             skin: None,
             threads: None,
+            pin_threads: false,
             damping: None,
             monitor: StabilityMonitor::default(),
             monitor_every: 10,
@@ -221,6 +224,16 @@ impl SimulationBuilder {
     /// Runs the simulation on its own pool of `threads` worker threads.
     pub fn threads(mut self, threads: usize) -> Self {
         self.threads = Some(threads);
+        self
+    }
+
+    /// Binds worker thread i of the pool set by [`SimulationBuilder::threads`]
+    /// to the i-th core this process may run on (cyclically if there are
+    /// more threads than cores), as MPI's `--bind-to core` does for ranks.
+    /// Where the operating system refuses to move a thread, that thread
+    /// stays where it was. Placement changes speed only, never results.
+    pub fn pin_threads(mut self, pin: bool) -> Self {
+        self.pin_threads = pin;
         self
     }
 
@@ -335,24 +348,7 @@ impl SimulationBuilder {
             None => 0.2 * self.particles.max_radius(),
         };
         let grid = NeighbourGrid::new(skin)?;
-        let pool = match self.threads {
-            Some(0) => {
-                return Err(SetupError::Threads {
-                    threads: 0,
-                    reason: "at least one thread is needed".into(),
-                })
-            }
-            Some(t) => Some(Arc::new(
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(t)
-                    .build()
-                    .map_err(|e| SetupError::Threads {
-                        threads: t,
-                        reason: e.to_string(),
-                    })?,
-            )),
-            None => None,
-        };
+        let pool = own_pool(self.threads, self.pin_threads)?;
         let track_age = bonds.as_ref().is_some_and(|b| b.model().formation().is_some());
         let engine = ContactEngine::new(&self.model, track_age);
         let nwalls = self.walls.len();
@@ -448,4 +444,36 @@ impl SimulationBuilder {
         }
         CriticalTimeStep::estimate(min_mass, min_inertia, kn, kt, max_radius)
     }
+}
+
+/// The pool of `threads` worker threads a simulation runs on (none: rayon's
+/// global pool), its threads bound to cores if `pin`.
+fn own_pool(threads: Option<usize>, pin: bool) -> Result<Option<Arc<rayon::ThreadPool>>, SetupError> {
+    let refuse = |threads: usize, reason: &str| SetupError::Threads {
+        threads,
+        reason: reason.into(),
+    };
+    let t = match threads {
+        Some(0) => return Err(refuse(0, "at least one thread is needed")),
+        Some(t) => t,
+        None if pin => {
+            return Err(refuse(
+                0,
+                "pinning threads needs a pool of the simulation's own: set threads(n) too",
+            ))
+        }
+        None => return Ok(None),
+    };
+    let mut pool = rayon::ThreadPoolBuilder::new().num_threads(t);
+    if pin {
+        let cores = core_affinity::get_core_ids()
+            .filter(|c| !c.is_empty())
+            .ok_or_else(|| refuse(t, "the system does not list the cores this process may use"))?;
+        pool = pool.start_handler(move |i| {
+            // a thread the system will not move runs where it was put
+            let _ = core_affinity::set_for_current(cores[i % cores.len()]);
+        });
+    }
+    let pool = pool.build().map_err(|e| refuse(t, &e.to_string()))?;
+    Ok(Some(Arc::new(pool)))
 }
