@@ -44,7 +44,6 @@ impl Integrator for WholeStore {
 /// calls (`run` does a step's closing kick in one pass with the next
 /// step's drift, and without bonds both within the force pass, partition
 /// by partition; single steps do not), integrated by `scheme`.
-#[allow(clippy::fn_params_excessive_bools)]
 fn run_with(
     threads: usize,
     pinned: bool,
