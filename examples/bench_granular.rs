@@ -33,6 +33,9 @@ struct Args {
     /// Bind worker thread i to core i, as `mpirun --bind-to core` binds ranks.
     #[arg(long)]
     pin: bool,
+    /// Let idle worker threads poll for work during the run instead of sleeping.
+    #[arg(long)]
+    spin: bool,
     /// LAMMPS data file with a settled packing (Atoms # sphere).
     #[arg(long)]
     packing: Option<PathBuf>,
@@ -74,7 +77,7 @@ fn walls() -> Result<Vec<Wall>, Box<dyn std::error::Error>> {
 fn build(
     grains: Particles,
     materials: MaterialTable,
-    (threads, pin): (usize, bool),
+    (threads, pin, spin): (usize, bool, bool),
     damping: Option<f64>,
 ) -> Result<Simulation, Box<dyn std::error::Error>> {
     let mut b = SimulationBuilder::new(grains, materials, model()?)
@@ -85,7 +88,8 @@ fn build(
         .integrator(Box::new(VelocityVerlet::without_orientation()))
         .skin(1.0e-4)
         .threads(threads)
-        .pin_threads(pin);
+        .pin_threads(pin)
+        .spin_wait(spin);
     if let Some(a) = damping {
         b = b.local_damping(LocalDamping::new(a)?);
     }
@@ -104,7 +108,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             for g in read_lammps_spheres(path)? {
                 grains.add(ParticleSpec::new(g.position, g.radius), &materials)?;
             }
-            build(grains, materials, (args.threads, args.pin), None)?
+            build(grains, materials, (args.threads, args.pin, args.spin), None)?
         }
         None => {
             let x = jittered_lattice(
@@ -119,7 +123,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             for p in x {
                 grains.add(ParticleSpec::new(p, R), &materials)?;
             }
-            let mut sim = build(grains, materials.clone(), (args.threads, args.pin), Some(0.3))?;
+            let mut sim = build(
+                grains,
+                materials.clone(),
+                (args.threads, args.pin, args.spin),
+                Some(0.3),
+            )?;
             let t0 = Instant::now();
             // drop and settle: with local damping the bed comes to rest in a few ms
             let mut steps = 0;
@@ -140,7 +149,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let mut settled = sim.particles().clone();
             settled.velocity.iter_mut().for_each(|v| *v = DVec3::ZERO);
             settled.angular_velocity.iter_mut().for_each(|w| *w = DVec3::ZERO);
-            build(settled, materials, (args.threads, args.pin), None)?
+            build(settled, materials, (args.threads, args.pin, args.spin), None)?
         }
     };
     let n = sim.particles().len();
@@ -152,10 +161,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let secs = t0.elapsed().as_secs_f64();
     let rate = n as f64 * args.steps as f64 / secs;
     println!(
-        "code=snow-dem scene=granular threads={} pinned={} N={n} steps={} loop_s={secs:.4} rebuilds={} \
+        "code=snow-dem scene=granular threads={} pinned={} spinning={} N={n} steps={} loop_s={secs:.4} rebuilds={} \
          candidate_pairs={} wall_candidates={} contacts_per_particle_start={c0:.4} contacts_per_particle_end={:.4}",
         args.threads,
         args.pin,
+        args.spin,
         args.steps,
         sim.rebuilds() - rebuilds0,
         sim.pairs().len(),

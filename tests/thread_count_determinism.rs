@@ -39,11 +39,12 @@ impl Integrator for WholeStore {
     }
 }
 
-/// The scene on `threads` threads (bound to cores if `pinned`) advanced
-/// by `Simulation::run` or, `stepwise`, by as many `Simulation::step`
-/// calls (`run` does a step's closing kick in one pass with the next
-/// step's drift, and without bonds both within the force pass, partition
-/// by partition; single steps do not), integrated by `scheme`.
+/// The scene on `threads` threads (bound to cores and polling for work if
+/// `pinned`) advanced by `Simulation::run` or, `stepwise`, by as many
+/// `Simulation::step` calls (`run` does a step's closing kick in one pass
+/// with the next step's drift, and without bonds both within the force
+/// pass, partition by partition; single steps do not), integrated by
+/// `scheme`.
 fn run_with(
     threads: usize,
     pinned: bool,
@@ -91,6 +92,7 @@ fn run_with(
         .gravity(DVec3::new(0.0, 0.0, -9.81))
         .threads(threads)
         .pin_threads(pinned)
+        .spin_wait(pinned)
         .build()
         .expect("valid");
     let advance = |sim: &mut Simulation, steps: u64| {
@@ -160,9 +162,9 @@ fn one_two_and_three_threads_give_identical_bits() {
 }
 
 #[test]
-fn threads_pinned_to_cores_give_the_bits_of_free_ones() {
+fn threads_pinned_to_cores_and_polling_give_the_bits_of_free_ones() {
     let pinned = run_with(2, true, false, false, false, Box::new(VelocityVerlet::new()));
-    assert_same_bits(&run(2, false, false), &pinned, "2 free and 2 pinned threads");
+    assert_same_bits(&run(2, false, false), &pinned, "2 free and 2 pinned, polling threads");
 }
 
 #[test]

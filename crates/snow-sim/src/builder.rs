@@ -1,7 +1,5 @@
 //! Building a simulation: every parameter is checked here, once.
 
-use std::sync::Arc;
-
 use glam::DVec3;
 use snow_bond::BondModel;
 use snow_contact::{ContactModel, StiffnessQuery};
@@ -14,6 +12,7 @@ use snow_integrate::{CriticalTimeStep, Integrator, LocalDamping, StabilityMonito
 use crate::bonds::{BondEngine, BondStats};
 use crate::engine::{ContactEngine, ForceStats};
 use crate::error::SetupError;
+use crate::pool::WorkerPool;
 use crate::simulation::{Pending, Simulation};
 
 /// How the time step is chosen.
@@ -47,6 +46,7 @@ impl Default for TimeStep {
 /// | Verlet skin | 0.1 × largest diameter |
 /// | threads | rayon's global pool |
 /// | thread placement | left to the operating system |
+/// | idle threads during a run | sleep |
 /// | local damping | off |
 /// | stability checks | every 10 steps (and before every observation) |
 /// | environment | −10 °C, time scale S = 1 |
@@ -85,6 +85,7 @@ pub struct SimulationBuilder {
     skin: Option<f64>,
     threads: Option<usize>,
     pin_threads: bool,
+    spin_wait: bool,
     damping: Option<LocalDamping>,
     monitor: StabilityMonitor,
     monitor_every: u64,
@@ -143,6 +144,7 @@ impl SimulationBuilder {
             skin: None,
             threads: None,
             pin_threads: false,
+            spin_wait: false,
             damping: None,
             monitor: StabilityMonitor::default(),
             monitor_every: 10,
@@ -234,6 +236,18 @@ impl SimulationBuilder {
     /// stays where it was. Placement changes speed only, never results.
     pub fn pin_threads(mut self, pin: bool) -> Self {
         self.pin_threads = pin;
+        self
+    }
+
+    /// Lets the worker threads of the pool set by
+    /// [`SimulationBuilder::threads`] poll for work while a call such as
+    /// [`Simulation::run`] lasts, instead of sleeping between the parallel
+    /// sections of each step, as MPI ranks poll for messages. A few per
+    /// cent faster on two threads (`docs/performance.md`), at the price of
+    /// keeping every core of the pool busy for the whole call. Results are
+    /// the same.
+    pub fn spin_wait(mut self, spin: bool) -> Self {
+        self.spin_wait = spin;
         self
     }
 
@@ -348,7 +362,7 @@ impl SimulationBuilder {
             None => 0.2 * self.particles.max_radius(),
         };
         let grid = NeighbourGrid::new(skin)?;
-        let pool = own_pool(self.threads, self.pin_threads)?;
+        let pool = WorkerPool::new(self.threads, self.pin_threads, self.spin_wait)?;
         let track_age = bonds.as_ref().is_some_and(|b| b.model().formation().is_some());
         let engine = ContactEngine::new(&self.model, track_age);
         let nwalls = self.walls.len();
@@ -444,36 +458,4 @@ impl SimulationBuilder {
         }
         CriticalTimeStep::estimate(min_mass, min_inertia, kn, kt, max_radius)
     }
-}
-
-/// The pool of `threads` worker threads a simulation runs on (none: rayon's
-/// global pool), its threads bound to cores if `pin`.
-fn own_pool(threads: Option<usize>, pin: bool) -> Result<Option<Arc<rayon::ThreadPool>>, SetupError> {
-    let refuse = |threads: usize, reason: &str| SetupError::Threads {
-        threads,
-        reason: reason.into(),
-    };
-    let t = match threads {
-        Some(0) => return Err(refuse(0, "at least one thread is needed")),
-        Some(t) => t,
-        None if pin => {
-            return Err(refuse(
-                0,
-                "pinning threads needs a pool of the simulation's own: set threads(n) too",
-            ))
-        }
-        None => return Ok(None),
-    };
-    let mut pool = rayon::ThreadPoolBuilder::new().num_threads(t);
-    if pin {
-        let cores = core_affinity::get_core_ids()
-            .filter(|c| !c.is_empty())
-            .ok_or_else(|| refuse(t, "the system does not list the cores this process may use"))?;
-        pool = pool.start_handler(move |i| {
-            // a thread the system will not move runs where it was put
-            let _ = core_affinity::set_for_current(cores[i % cores.len()]);
-        });
-    }
-    let pool = pool.build().map_err(|e| refuse(t, &e.to_string()))?;
-    Ok(Some(Arc::new(pool)))
 }

@@ -15,6 +15,7 @@ mod energy;
 mod engine;
 mod error;
 pub mod output;
+mod pool;
 pub mod sample;
 pub mod scene;
 mod simulation;

@@ -1,7 +1,5 @@
 //! The simulation and its step loop.
 
-use std::sync::Arc;
-
 use glam::DVec3;
 use snow_bond::{BondModel, BondStore, BondStress, ContactState, RuptureEvent};
 use snow_contact::ContactModel;
@@ -15,6 +13,7 @@ use crate::bonds::{BondEngine, BondStats};
 use crate::energy::EnergyReport;
 use crate::engine::{ContactEngine, Finish, ForceStats};
 use crate::error::RunError;
+use crate::pool::WorkerPool;
 
 /// A DEM simulation: grains, walls, the contact model and the integrator,
 /// composed from boxed laws by [`crate::SimulationBuilder`].
@@ -61,7 +60,7 @@ pub struct Simulation {
     pub(crate) domain: Option<Domain>,
     pub(crate) grid: NeighbourGrid,
     pub(crate) engine: ContactEngine,
-    pub(crate) pool: Option<Arc<rayon::ThreadPool>>,
+    pub(crate) pool: Option<WorkerPool>,
     pub(crate) stats: ForceStats,
     pub(crate) wall_work: f64,
     pub(crate) initial_energy: f64,

@@ -91,20 +91,27 @@ fn bad_scenes_give_typed_errors() {
         SimulationBuilder::new(p, m, model()).threads(0).build(),
         Err(SetupError::Threads { .. })
     ));
-    // pinning applies to the simulation's own pool only
-    let (p, m) = one_grain();
-    match SimulationBuilder::new(p, m, model()).pin_threads(true).build() {
-        Err(e @ SetupError::Threads { threads: 0, .. }) => {
-            assert!(e.to_string().contains("threads(n)"), "{e}");
+    // pinning and polling apply to the simulation's own pool only
+    for (pin, spin) in [(true, false), (false, true)] {
+        let (p, m) = one_grain();
+        match SimulationBuilder::new(p, m, model())
+            .pin_threads(pin)
+            .spin_wait(spin)
+            .build()
+        {
+            Err(e @ SetupError::Threads { threads: 0, .. }) => {
+                assert!(e.to_string().contains("threads(n)"), "{e}");
+            }
+            other => panic!("pinning or polling without a pool of its own must fail: {other:?}"),
         }
-        other => panic!("pinning without a pool of its own must fail: {other:?}"),
+        let (p, m) = one_grain();
+        assert!(SimulationBuilder::new(p, m, model())
+            .threads(2)
+            .pin_threads(pin)
+            .spin_wait(spin)
+            .build()
+            .is_ok());
     }
-    let (p, m) = one_grain();
-    assert!(SimulationBuilder::new(p, m, model())
-        .threads(2)
-        .pin_threads(true)
-        .build()
-        .is_ok());
     let (p, m) = one_grain();
     assert!(matches!(
         SimulationBuilder::new(p, m, model()).skin(0.0).build(),
