@@ -162,13 +162,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let rate = n as f64 * args.steps as f64 / secs;
     println!(
         "code=snow-dem scene=granular threads={} pinned={} spinning={} N={n} steps={} loop_s={secs:.4} rebuilds={} \
-         candidate_pairs={} wall_candidates={} contacts_per_particle_start={c0:.4} contacts_per_particle_end={:.4}",
+         candidate_pairs={} tested_pairs={} wall_candidates={} contacts_per_particle_start={c0:.4} \
+         contacts_per_particle_end={:.4}",
         args.threads,
         args.pin,
         args.spin,
         args.steps,
         sim.rebuilds() - rebuilds0,
         sim.pairs().len(),
+        sim.tested_pairs(),
         sim.wall_pairs().len(),
         sim.contacts_per_grain()
     );

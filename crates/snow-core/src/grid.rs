@@ -75,12 +75,27 @@ impl NeighbourGrid {
     /// was at the last build; the grains past the last build's count are
     /// not compared. For callers that check the store range by range.
     pub fn moved_beyond_half_skin(&self, positions: &[DVec3], first: usize) -> bool {
-        let limit = 0.25 * self.skin * self.skin;
+        self.beyond_half_skin(self.largest_squared_displacement(positions, first))
+    }
+
+    /// The largest squared distance of one of the grains
+    /// `first..first + positions.len()` (dense indices of the last build)
+    /// from where it was at the last build, m²; zero for grains past the
+    /// last build's count. For callers that check the store range by range
+    /// and bound how far grains have moved ([`Self::beyond_half_skin`]).
+    pub fn largest_squared_displacement(&self, positions: &[DVec3], first: usize) -> f64 {
         let reference = self.reference.get(first..).unwrap_or_default();
         positions
             .iter()
             .zip(reference)
-            .any(|(x, r)| (*x - *r).length_squared() > limit)
+            .map(|(x, r)| (*x - *r).length_squared())
+            .fold(0.0, f64::max)
+    }
+
+    /// True if a squared displacement (m²) exceeds the square of half the
+    /// skin: a grain that has moved this far needs a rebuild.
+    pub fn beyond_half_skin(&self, squared_displacement: f64) -> bool {
+        squared_displacement > 0.25 * self.skin * self.skin
     }
 
     /// Positions at the last build (by dense index), m.

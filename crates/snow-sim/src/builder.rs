@@ -390,6 +390,7 @@ impl SimulationBuilder {
             damping: self.damping,
             domain: self.domain,
             grid,
+            squared_displacement: 0.0,
             engine,
             pool,
             stats: ForceStats::default(),

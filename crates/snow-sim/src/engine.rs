@@ -21,6 +21,11 @@
 //! spatial slabs and few pairs cross them. Once a partition has received
 //! its share, its forces are complete; a caller may then finish the step
 //! for its grains within the same parallel pass ([`Finish`]).
+//!
+//! Each partition tests only its *near* pairs: those whose gap at the last
+//! rebuild was small enough for them to touch by now, given how far the
+//! grains have moved since (see [`ContactEngine::compute`]). A pair left
+//! out cannot touch, so the bits are those of testing every candidate.
 
 use glam::DVec3;
 use rayon::prelude::*;
@@ -120,8 +125,8 @@ struct Layout {
     age: Option<usize>,
 }
 
-/// Computes the contacts of the candidates whose history rows are
-/// `history` (candidate k owns row k), in store order:
+/// Computes the contacts of the candidates `0..touched.len()`, in order;
+/// candidate k owns history row `row_of(k)` of `history`:
 ///
 /// 1. chunk by chunk, `touching(start, flags)` marks which of the
 ///    candidates `start..start + flags.len()` touch (a few operations
@@ -145,13 +150,14 @@ fn process_pairs(
     layout: Layout,
     history: &mut [f64],
     touched: &mut [bool],
+    row_of: impl Fn(usize) -> usize,
     mut touching: impl FnMut(usize, &mut [bool]),
     mut fill: impl FnMut(usize, usize, &mut GeometryBatch) -> [u32; 2],
     scratch: &mut ChunkScratch,
     mut sink: impl FnMut([u32; 2], &PairForce),
 ) -> ChunkStats {
     let width = layout.width;
-    let n = (history.len() / width).min(touched.len());
+    let n = touched.len();
     let ChunkScratch {
         touching: flags,
         local,
@@ -178,7 +184,10 @@ fn process_pairs(
             // comparison, so that the compiler branches once, on the rare
             // outcome, not on `was` and `t` in turn)
             if u8::from(*was) > u8::from(t) {
-                history[k * width..(k + 1) * width].fill(0.0);
+                let row = row_of(k);
+                if let Some(row) = history.get_mut(row * width..(row + 1) * width) {
+                    row.fill(0.0);
+                }
             }
             *was = t;
         }
@@ -190,6 +199,7 @@ fn process_pairs(
                 layout,
                 history,
                 &local[done..done + BATCH],
+                &row_of,
                 &mut fill,
                 batch,
                 &mut sink,
@@ -207,6 +217,7 @@ fn process_pairs(
             layout,
             history,
             &local[..m],
+            &row_of,
             &mut fill,
             batch,
             &mut sink,
@@ -259,6 +270,7 @@ fn evaluate_batch(
     layout: Layout,
     history: &mut [f64],
     local: &[u32],
+    row_of: &impl Fn(usize) -> usize,
     fill: &mut impl FnMut(usize, usize, &mut GeometryBatch) -> [u32; 2],
     scratch: &mut BatchScratch,
     sink: &mut impl FnMut([u32; 2], &PairForce),
@@ -269,7 +281,7 @@ fn evaluate_batch(
     macro_rules! with_width {
         ($rows:expr) => {
             evaluate_rows(
-                $rows, model, ctx, layout, history, local, fill, scratch, sink, stats,
+                $rows, model, ctx, layout, history, local, row_of, fill, scratch, sink, stats,
             )
         };
     }
@@ -290,6 +302,7 @@ fn evaluate_rows(
     layout: Layout,
     history: &mut [f64],
     local: &[u32],
+    row_of: &impl Fn(usize) -> usize,
     fill: &mut impl FnMut(usize, usize, &mut GeometryBatch) -> [u32; 2],
     scratch: &mut BatchScratch,
     sink: &mut impl FnMut([u32; 2], &PairForce),
@@ -301,31 +314,34 @@ fn evaluate_rows(
     let geometry = &mut *scratch.geometry;
     let lanes = &mut scratch.history[..w];
     let mut members = [[0u32; 2]; BATCH];
+    let mut rows_of = [0usize; BATCH];
     // one loop gathers each contact's history and computes its geometry,
     // so that the loads of the history rows overlap with the arithmetic
-    for ((a, &k), m) in local.iter().enumerate().zip(&mut members) {
-        let row = &history[k as usize * width..][..w];
+    for (((a, &k), m), r) in local.iter().enumerate().zip(&mut members).zip(&mut rows_of) {
+        *r = row_of(k as usize);
+        let row = &history[*r * width..][..w];
         for (h, v) in lanes.iter_mut().zip(row) {
             h[a] = *v;
         }
         *m = fill(a, k as usize, geometry);
     }
+    let rows_of = &rows_of[..local.len()];
     geometry.set_len(local.len());
     let (normal_history, tangential_history) = lanes.split_at_mut(wn.min(w));
     let forces = model.evaluate(geometry, normal_history, tangential_history, ctx, &mut scratch.contact);
     stats.energy += forces.stored_energy();
     stats.active += local.len();
     let lanes = &scratch.history[..w];
-    for (a, &k) in local.iter().enumerate() {
-        let row = &mut history[k as usize * width..][..w];
+    for (a, &r) in rows_of.iter().enumerate() {
+        let row = &mut history[r * width..][..w];
         for (v, h) in row.iter_mut().zip(lanes) {
             *v = h[a];
         }
     }
     if let Some(age) = layout.age {
-        for &k in local {
+        for &r in rows_of {
             // waiting times run S times faster under time scaling
-            history[k as usize * width + age] += ctx.rate_dt();
+            history[r * width + age] += ctx.rate_dt();
         }
     }
     // the forces and torques as vector code, then handed on one by one
@@ -416,8 +432,8 @@ impl<'a> Bodies<'a> {
         }
     }
 
-    /// Sets `touching[k]` for the pairs (`first[k]`, `second[k]`) that
-    /// overlap at distinct centres and are not `bonded[k]`.
+    /// Sets `touching[k]` for the pairs `near[k]` that overlap at distinct
+    /// centres.
     ///
     /// Scalar on purpose: as vector code the loads of the grains become
     /// gathers, which made the whole step 20 % slower on this machine.
@@ -426,13 +442,13 @@ impl<'a> Bodies<'a> {
     /// force pass, its loop reloaded pointers from the stack for want of
     /// registers.
     #[inline(never)]
-    fn mark_touching(&self, first: &[u32], second: &[u32], bonded: &[bool], touching: &mut [bool]) {
+    fn mark_touching(&self, near: &[NearPair], touching: &mut [bool]) {
         let b = self.here();
-        for (((t, &i), &j), &bonded) in touching.iter_mut().zip(first).zip(second).zip(bonded) {
-            let (i, j) = (i as usize, j as usize);
+        for (t, pair) in touching.iter_mut().zip(near) {
+            let (i, j) = (pair.first as usize, pair.second as usize);
             let reach = b.radius[i] + b.radius[j];
             let dist2 = (b.position[j] - b.position[i]).length_squared();
-            *t = (dist2 < reach * reach) & (dist2 > 0.0) & !bonded;
+            *t = (dist2 < reach * reach) & (dist2 > 0.0);
         }
     }
 
@@ -473,23 +489,95 @@ impl<'a> Bodies<'a> {
     }
 }
 
+/// A candidate grain pair the force pass tests: its members and its row in
+/// the history of its partition's pairs.
+#[derive(Debug, Clone, Copy)]
+struct NearPair {
+    first: u32,
+    second: u32,
+    row: u32,
+}
+
+/// Margin of the near lists, a fraction of the skin: a pair is left out
+/// only while its gap at the last rebuild exceeds twice the largest
+/// displacement since by at least this much, far more than the rounding
+/// of the distances.
+const NEAR_MARGIN: f64 = 1.0e-6;
+
+/// Smallest gap bound of the near lists after a rebuild, a fraction of
+/// the skin. On the granular benchmark scene (skin 1e-4 m) it keeps 56,000
+/// of the 81,000 candidates for the first 1,900 steps or so.
+const FIRST_NEAR_GAP: f64 = 1.0 / 32.0;
+
+/// The gap bound (m) of near lists that stay valid until grains have moved
+/// twice as far as `need` (m) requires: candidates of a smaller gap at the
+/// last rebuild are tested, the others cannot touch before then. At the
+/// skin or above, every candidate is tested (+∞).
+fn near_gap_for(need: f64, skin: f64) -> f64 {
+    let gap = (2.0 * need).max(FIRST_NEAR_GAP * skin);
+    if gap >= skin {
+        f64::INFINITY
+    } else {
+        gap
+    }
+}
+
+/// Makes a partition's near list from its pairs (`first`, `second`,
+/// `bonded`, `gap` and `history` rows of `width` values, one entry per
+/// pair): the unbonded pairs of a gap at the last rebuild below `near_gap`
+/// (m), in store order, each marked touched if its history row is in use.
+#[allow(clippy::too_many_arguments)]
+fn make_near(
+    first: &[u32],
+    second: &[u32],
+    bonded: &[bool],
+    gap: &[f64],
+    near_gap: f64,
+    history: &[f64],
+    width: usize,
+    near: &mut Vec<NearPair>,
+    touched: &mut Vec<bool>,
+) {
+    near.clear();
+    touched.clear();
+    let pairs = first.iter().zip(second).zip(bonded).zip(gap);
+    for (k, (((&first, &second), &bonded), &gap)) in pairs.enumerate() {
+        // a NaN gap (positions that diverged) is tested, not trusted
+        let far = gap >= near_gap;
+        if !bonded && !far {
+            near.push(NearPair {
+                first,
+                second,
+                row: k as u32,
+            });
+            touched.push(history.get(k * width..(k + 1) * width).is_some_and(is_used));
+        }
+    }
+}
+
 /// The history rows of a range of pairs and their touched flags.
 struct PairRows<'a> {
     history: &'a mut [f64],
     touched: &'a mut [bool],
 }
 
+/// True if a history row holds anything but zeros.
+fn is_used(row: &[f64]) -> bool {
+    row.iter().any(|&h| h != 0.0)
+}
+
 /// Sets `used[k]` for each row k of `history` (rows of `width` values)
 /// that holds anything but zeros.
 fn mark_used(history: &[f64], width: usize, used: &mut Vec<bool>) {
     used.clear();
-    used.extend(history.chunks_exact(width).map(|row| row.iter().any(|&h| h != 0.0)));
+    used.extend(history.chunks_exact(width).map(is_used));
 }
 
 /// Work on one partition's grains, given once their forces are complete
 /// during [`ContactEngine::compute`]: their kinematics and the store index
-/// of the first; the answers are or-ed.
-pub(crate) type Finish<'a> = dyn Fn(KinematicsMut<'_>, usize) -> bool + Sync + 'a;
+/// of the first; the largest of the answers is kept (they are squared
+/// displacements, m², never NaN).
+pub(crate) type Finish<'a> = dyn Fn(KinematicsMut<'_>, usize) -> f64 + Sync + 'a;
 
 /// Grains per partition, at least (fewer grains make one partition). On
 /// two threads the granular benchmark scene (20,000 grains) ran 6 % faster
@@ -552,6 +640,12 @@ struct Partition {
     pairs: std::ops::Range<usize>,
     /// The grain–wall pairs of the partition's grains.
     walls: std::ops::Range<usize>,
+    /// The partition's unbonded pairs of a gap at the last rebuild below
+    /// the engine's bound ([`ContactEngine::near_gap`]), in store order.
+    near: Vec<NearPair>,
+    /// Per near pair: false if its history is known to be zero (it did
+    /// not touch at the last force pass).
+    near_touched: Vec<bool>,
     /// Contributions to the grains of each partition other than this one
     /// (indexed by the receiving partition).
     foreign: Vec<Vec<Foreign>>,
@@ -571,10 +665,18 @@ pub(crate) struct ContactEngine {
     layout: Layout,
     /// Per pair: true while the pair is bonded (its contact law is off).
     bonded: Vec<bool>,
-    /// Per grain pair: false if its history is known to be zero (it did not
-    /// touch at the last force pass).
-    pair_touched: Vec<bool>,
-    /// The same for the grain–wall pairs.
+    /// Per grain pair: distance of the centres less the sum of the radii
+    /// at the last rebuild, m (−∞ for a pair added since).
+    gap: Vec<f64>,
+    /// The partitions' near lists hold the unbonded pairs of a gap below
+    /// this, m (+∞: all of them); `None` once they are out of date. A pair
+    /// of a larger gap cannot touch while twice the largest displacement
+    /// since the rebuild stays below the bound, so the force pass skips it.
+    near_gap: Option<f64>,
+    /// Verlet skin of the last rebuild, m.
+    skin: f64,
+    /// Per grain–wall pair: false if its history is known to be zero (it
+    /// did not touch at the last force pass).
     wall_touched: Vec<bool>,
     partitions: Vec<Partition>,
     candidates: Vec<[u32; 2]>,
@@ -601,12 +703,20 @@ impl ContactEngine {
                 age,
             },
             bonded: Vec::new(),
-            pair_touched: Vec::new(),
+            gap: Vec::new(),
+            near_gap: None,
+            skin: 0.0,
             wall_touched: Vec::new(),
             partitions: Vec::new(),
             candidates: Vec::new(),
             work: Vec::new(),
         }
+    }
+
+    /// Grain pairs the last force pass tested for contact (the near lists
+    /// of the partitions).
+    pub(crate) fn tested_pairs(&self) -> usize {
+        self.partitions.iter().map(|p| p.near.len()).sum()
     }
 
     /// Grain–grain candidate pairs.
@@ -626,7 +736,7 @@ impl ContactEngine {
         if let Some(flag) = self.bonded.get_mut(pair) {
             *flag = true;
             self.pairs.history_mut()[pair * w..(pair + 1) * w].fill(0.0);
-            self.pair_touched[pair] = false;
+            self.near_gap = None;
         }
     }
 
@@ -654,7 +764,8 @@ impl ContactEngine {
         }
         self.pair_material.push(material);
         self.bonded.push(false);
-        self.pair_touched.push(overlap > 0.0);
+        self.gap.push(f64::NEG_INFINITY);
+        self.near_gap = None;
         if let Some(last) = self.partitions.last_mut() {
             last.pairs.end = self.pairs.len();
         }
@@ -771,7 +882,22 @@ impl ContactEngine {
         debug_assert_eq!(self.pairs.len(), keyed_pairs.len());
         self.bonded.clear();
         self.bonded.resize(self.pairs.len(), false);
-        mark_used(self.pairs.history(), self.layout.width, &mut self.pair_touched);
+        // the pairs apart have no history (the force pass would clear it),
+        // so that a pair first tested later starts afresh
+        let w = self.layout.width;
+        let (_, first, second, history) = self.pairs.split_mut();
+        self.gap.clear();
+        for ((&i, &j), row) in first.iter().zip(second).zip(history.chunks_exact_mut(w)) {
+            let (i, j) = (i as usize, j as usize);
+            let reach = radius[i] + radius[j];
+            let dist2 = (x[j] - x[i]).length_squared();
+            if !(dist2 < reach * reach && dist2 > 0.0) {
+                row.fill(0.0);
+            }
+            self.gap.push(dist2.sqrt() - reach);
+        }
+        self.near_gap = None;
+        self.skin = skin;
         self.partitions.resize_with(parts, Partition::default);
         for (p, part) in self.partitions.iter_mut().enumerate() {
             part.grains = bounds[p]..bounds[p + 1];
@@ -809,10 +935,14 @@ impl ContactEngine {
     /// all contact forces and torques, and adds the wall reactions to
     /// `wall_force` (which must be zeroed by the caller).
     ///
+    /// `displacement` bounds how far any grain has moved since the last
+    /// rebuild, m: pairs further apart at the rebuild than twice that
+    /// cannot touch and are not tested.
+    ///
     /// With `finish`, each partition's grains are handed to it as soon as
     /// their forces are complete, within the pass (in parallel, with no
-    /// separate pass over the grains); the result is then whether one of
-    /// the calls returned `true`. Without, it is `false`.
+    /// separate pass over the grains); the result is then the largest of
+    /// its answers. Without, it is zero.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn compute(
         &mut self,
@@ -822,8 +952,18 @@ impl ContactEngine {
         gravity: DVec3,
         walls: &[Wall],
         wall_force: &mut [DVec3],
+        displacement: f64,
         finish: Option<&Finish<'_>>,
-    ) -> (ForceStats, bool) {
+    ) -> (ForceStats, f64) {
+        // the near lists serve while twice the displacement, with a margin,
+        // stays below their bound; else they are made anew with a larger one
+        let need = 2.0 * displacement + NEAR_MARGIN * self.skin;
+        let remake = !self.near_gap.is_some_and(|gap| need < gap);
+        if remake {
+            self.near_gap = Some(near_gap_for(need, self.skin));
+        }
+        let near_gap = self.near_gap.unwrap_or(f64::INFINITY);
+        let gap = &self.gap;
         let kinematics = particles.kinematics_mut();
         let bodies = Bodies::new(
             kinematics.position,
@@ -848,125 +988,142 @@ impl ContactEngine {
         // split grains, pair and wall histories into the partitions' pieces
         let mut tasks = Vec::with_capacity(parts);
         let (mut f_rest, mut t_rest) = (&mut *kinematics.force, &mut *kinematics.torque);
-        let (mut h_rest, mut u_rest) = (history, &mut self.pair_touched[..]);
+        let mut h_rest = history;
         let (mut wh_rest, mut wu_rest) = (wall_history, &mut self.wall_touched[..]);
         for part in self.partitions.iter_mut() {
             let (f, fr) = std::mem::take(&mut f_rest).split_at_mut(part.grains.len());
             let (t, tr) = std::mem::take(&mut t_rest).split_at_mut(part.grains.len());
             let (h, hr) = std::mem::take(&mut h_rest).split_at_mut(part.pairs.len() * layout.width);
-            let (u, ur) = std::mem::take(&mut u_rest).split_at_mut(part.pairs.len());
             let (wh, whr) = std::mem::take(&mut wh_rest).split_at_mut(part.walls.len() * layout.width);
             let (wu, wur) = std::mem::take(&mut wu_rest).split_at_mut(part.walls.len());
-            (f_rest, t_rest, h_rest, u_rest, wh_rest, wu_rest) = (fr, tr, hr, ur, whr, wur);
-            let pairs = PairRows { history: h, touched: u };
+            (f_rest, t_rest, h_rest, wh_rest, wu_rest) = (fr, tr, hr, whr, wur);
             let wall_rows = PairRows {
                 history: wh,
                 touched: wu,
             };
-            tasks.push((part, f, t, pairs, wall_rows));
+            tasks.push((part, f, t, h, wall_rows));
         }
         // phase 1: each partition its grain pairs and grain–wall pairs.
         // The per-contact closures are inlined by force: `process_pairs`
         // calls them from one batch function per history width, and left
         // to itself the compiler then calls them per contact (17 % more
         // instructions per step on the granular benchmark scene).
-        let run = |(part, f, t, pairs, wall_rows): (&mut Partition, &mut [DVec3], &mut [DVec3], PairRows, PairRows)| {
-            let bodies = bodies.here();
-            let g0 = part.grains.start;
-            for ((f, t), m) in f.iter_mut().zip(t.iter_mut()).zip(&mass[part.grains.clone()]) {
-                *f = gravity * *m;
-                *t = DVec3::ZERO;
-            }
-            part.foreign.resize_with(parts, Vec::new);
-            part.foreign.iter_mut().for_each(Vec::clear);
-            part.wall_force.clear();
-            part.wall_force.resize(walls.len(), DVec3::ZERO);
-            part.stats = ForceStats::default();
-            let w0 = part.walls.start;
-            // the partition's pairs, cut by one range: one length for all
-            // their arrays, so that a pair index is checked once
-            let own_pairs = part.pairs.clone();
-            let (first, second, material, bonded) = (
-                &first[own_pairs.clone()],
-                &second[own_pairs.clone()],
-                &material[own_pairs.clone()],
-                &bonded[own_pairs],
-            );
-            // one length for both, seen by the compiler
-            let t = &mut t[..f.len()];
-            let Partition {
-                foreign,
-                wall_force,
-                scratch,
-                stats,
-                ..
-            } = part;
-            let s = process_pairs(
-                model,
-                ctx,
-                layout,
-                pairs.history,
-                pairs.touched,
-                |start, t| {
-                    let r = start..start + t.len();
-                    bodies.mark_touching(&first[r.clone()], &second[r.clone()], &bonded[r], t);
-                },
-                #[inline(always)]
-                |a, k, geometry| {
-                    let pair = (first[k], second[k], material[k]);
-                    bodies.fill_pair(a, pair, geometry)
-                },
-                scratch,
-                #[inline(always)]
-                |[i, j], pf| {
-                    for (g, df, dt) in [(i, -pf.force, pf.torque_first), (j, pf.force, pf.torque_second)] {
-                        // an own grain's index in `f` and `t` (one check for
-                        // both: they have one length); a grain below the
-                        // partition wraps round to beyond it
-                        let own = (g as usize).wrapping_sub(g0);
-                        if let Some(f) = f.get_mut(own) {
-                            *f += df;
-                            t[own] += dt;
-                        } else {
-                            foreign[owner_of(g as usize)].push(Foreign {
-                                grain: g,
-                                force: df,
-                                torque: dt,
-                            });
+        let run =
+            |(part, f, t, history, wall_rows): (&mut Partition, &mut [DVec3], &mut [DVec3], &mut [f64], PairRows)| {
+                let bodies = bodies.here();
+                let g0 = part.grains.start;
+                for ((f, t), m) in f.iter_mut().zip(t.iter_mut()).zip(&mass[part.grains.clone()]) {
+                    *f = gravity * *m;
+                    *t = DVec3::ZERO;
+                }
+                part.foreign.resize_with(parts, Vec::new);
+                part.foreign.iter_mut().for_each(Vec::clear);
+                part.wall_force.clear();
+                part.wall_force.resize(walls.len(), DVec3::ZERO);
+                part.stats = ForceStats::default();
+                let w0 = part.walls.start;
+                // the partition's pairs, cut by one range: one length for all
+                // their arrays, so that a pair index is checked once
+                let own_pairs = part.pairs.clone();
+                let (first, second, material, bonded, gap) = (
+                    &first[own_pairs.clone()],
+                    &second[own_pairs.clone()],
+                    &material[own_pairs.clone()],
+                    &bonded[own_pairs.clone()],
+                    &gap[own_pairs],
+                );
+                // one length for both, seen by the compiler
+                let t = &mut t[..f.len()];
+                let Partition {
+                    near,
+                    near_touched,
+                    foreign,
+                    wall_force,
+                    scratch,
+                    stats,
+                    ..
+                } = part;
+                if remake {
+                    make_near(
+                        first,
+                        second,
+                        bonded,
+                        gap,
+                        near_gap,
+                        history,
+                        layout.width,
+                        near,
+                        near_touched,
+                    );
+                }
+                let near = &near[..near_touched.len()];
+                let s = process_pairs(
+                    model,
+                    ctx,
+                    layout,
+                    history,
+                    near_touched,
+                    #[inline(always)]
+                    |k| near[k].row as usize,
+                    |start, t| bodies.mark_touching(&near[start..start + t.len()], t),
+                    #[inline(always)]
+                    |a, k, geometry| {
+                        let pair = near[k];
+                        bodies.fill_pair(a, (pair.first, pair.second, material[pair.row as usize]), geometry)
+                    },
+                    scratch,
+                    #[inline(always)]
+                    |[i, j], pf| {
+                        for (g, df, dt) in [(i, -pf.force, pf.torque_first), (j, pf.force, pf.torque_second)] {
+                            // an own grain's index in `f` and `t` (one check for
+                            // both: they have one length); a grain below the
+                            // partition wraps round to beyond it
+                            let own = (g as usize).wrapping_sub(g0);
+                            if let Some(f) = f.get_mut(own) {
+                                *f += df;
+                                t[own] += dt;
+                            } else {
+                                foreign[owner_of(g as usize)].push(Foreign {
+                                    grain: g,
+                                    force: df,
+                                    torque: dt,
+                                });
+                            }
                         }
-                    }
-                },
-            );
-            stats.grain_contacts += s.active;
-            if s.active > 0 {
-                stats.add(&s);
-            }
-            // the grain of a grain–wall pair is always the partition's own
-            let wr = w0..w0 + wall_rows.touched.len();
-            let (wg, ww) = (&grains[wr.clone()], &wall_of[wr]);
-            let s = process_pairs(
-                model,
-                ctx,
-                layout,
-                wall_rows.history,
-                wall_rows.touched,
-                |start, t| bodies.mark_touching_walls(&wg[start..], &ww[start..], walls, t),
-                #[inline(always)]
-                |a, k, geometry| bodies.fill_wall(a, (wg[k], ww[k], wall_material[w0 + k]), walls, geometry),
-                scratch,
-                #[inline(always)]
-                |[i, w], pf| {
-                    let i = i as usize - g0;
-                    f[i] -= pf.force;
-                    t[i] += pf.torque_first;
-                    wall_force[w as usize] += pf.force;
-                },
-            );
-            stats.wall_contacts += s.active;
-            if s.active > 0 {
-                stats.add(&s);
-            }
-        };
+                    },
+                );
+                stats.grain_contacts += s.active;
+                if s.active > 0 {
+                    stats.add(&s);
+                }
+                // the grain of a grain–wall pair is always the partition's own
+                let wr = w0..w0 + wall_rows.touched.len();
+                let (wg, ww) = (&grains[wr.clone()], &wall_of[wr]);
+                let s = process_pairs(
+                    model,
+                    ctx,
+                    layout,
+                    wall_rows.history,
+                    wall_rows.touched,
+                    #[inline(always)]
+                    |k| k,
+                    |start, t| bodies.mark_touching_walls(&wg[start..], &ww[start..], walls, t),
+                    #[inline(always)]
+                    |a, k, geometry| bodies.fill_wall(a, (wg[k], ww[k], wall_material[w0 + k]), walls, geometry),
+                    scratch,
+                    #[inline(always)]
+                    |[i, w], pf| {
+                        let i = i as usize - g0;
+                        f[i] -= pf.force;
+                        t[i] += pf.torque_first;
+                        wall_force[w as usize] += pf.force;
+                    },
+                );
+                stats.wall_contacts += s.active;
+                if s.active > 0 {
+                    stats.add(&s);
+                }
+            };
         let threads = rayon::current_num_threads();
         let parallel = threads > 1 && parts > 1;
         // the partitions in blocks of one thread's share (rayon hands each
@@ -1003,17 +1160,12 @@ impl ContactEngine {
                     own.torque[c.grain as usize - g0] += c.torque;
                 }
             }
-            finish.is_some_and(|finish| finish(own, g0))
+            finish.map_or(0.0, |finish| finish(own, g0))
         };
         let finished = if parallel {
-            receivers.into_par_iter().map(receive).reduce(|| false, |a, b| a || b)
+            receivers.into_par_iter().map(receive).reduce(|| 0.0, f64::max)
         } else {
-            // every partition is finished, whatever an earlier one returned
-            let mut any = false;
-            for r in receivers {
-                any |= receive(r);
-            }
-            any
+            receivers.into_iter().map(receive).fold(0.0, f64::max)
         };
         let mut stats = ForceStats::default();
         for part in partitions {
@@ -1048,19 +1200,39 @@ impl ContactEngine {
         );
         let layout = self.layout;
         let mut scratch = ChunkScratch::default();
-        // the laws over each store's history, on a copy
+        // the laws over each store's history, on a copy, for every
+        // unbonded candidate
         let (first, second) = (self.pairs.first(), self.pairs.second());
+        let (mut all, mut touched) = (Vec::new(), Vec::new());
+        let history = self.pairs.history();
+        let (bonded, gap) = (&self.bonded, &self.gap);
+        make_near(
+            first,
+            second,
+            bonded,
+            gap,
+            f64::INFINITY,
+            history,
+            layout.width,
+            &mut all,
+            &mut touched,
+        );
         process_pairs(
             model,
             ctx,
             layout,
-            &mut self.pairs.history().to_vec(),
-            &mut self.pair_touched.clone(),
-            |start, t| {
-                let r = start..start + t.len();
-                bodies.mark_touching(&first[r.clone()], &second[r.clone()], &self.bonded[r], t);
+            &mut history.to_vec(),
+            &mut touched,
+            |k| all[k].row as usize,
+            |start, t| bodies.mark_touching(&all[start..start + t.len()], t),
+            |a, k, geometry| {
+                let pair = all[k];
+                bodies.fill_pair(
+                    a,
+                    (pair.first, pair.second, self.pair_material[pair.row as usize]),
+                    geometry,
+                )
             },
-            |a, k, geometry| bodies.fill_pair(a, (first[k], second[k], self.pair_material[k]), geometry),
             &mut scratch,
             |[i, j], pf| visit(i as usize, Partner::Grain(j as usize), pf),
         );
@@ -1071,6 +1243,7 @@ impl ContactEngine {
             layout,
             &mut self.walls.history().to_vec(),
             &mut self.wall_touched.clone(),
+            |k| k,
             |start, t| bodies.mark_touching_walls(&grains[start..], &wall_of[start..], walls, t),
             |a, k, geometry| bodies.fill_wall(a, (grains[k], wall_of[k], self.wall_material[k]), walls, geometry),
             &mut scratch,
@@ -1084,10 +1257,142 @@ mod tests {
     use glam::DVec3;
     use proptest::prelude::*;
     use snow_contact::normal::{Damping, LinearSpringDashpot};
+    use snow_contact::tangential::CoulombSpring;
     use snow_contact::{ContactModel, Frictionless};
     use snow_core::{Material, MaterialTable, NeighbourGrid, ParticleSpec, Particles, StepContext};
 
-    use super::{balanced_bounds, ContactEngine};
+    use super::{balanced_bounds, ContactEngine, ForceStats};
+
+    /// Hooke contact with damping and a tangential spring with history.
+    fn hooke_with_friction(materials: &MaterialTable) -> ContactModel {
+        let mut model = ContactModel::new(
+            Box::new(LinearSpringDashpot::new(1.0e5, Damping::Rate(2.0e5)).expect("valid")),
+            Box::new(
+                CoulombSpring::new(3.0e4)
+                    .and_then(|t| t.with_friction(0.3))
+                    .and_then(|t| t.with_damping_rate(1.0e5))
+                    .expect("valid"),
+            ),
+        );
+        model.prepare(materials).expect("valid");
+        model
+    }
+
+    /// The bits of every grain's force and torque and of the pass's counts
+    /// and stored energy.
+    fn bits(particles: &Particles, stats: &ForceStats) -> (Vec<[u64; 6]>, [u64; 3]) {
+        let b = |v: glam::DVec3| v.to_array().map(f64::to_bits);
+        let grains = particles
+            .force
+            .iter()
+            .zip(&particles.torque)
+            .map(|(&f, &t)| {
+                let (f, t) = (b(f), b(t));
+                [f[0], f[1], f[2], t[0], t[1], t[2]]
+            })
+            .collect();
+        let totals = [
+            stats.grain_contacts as u64,
+            stats.wall_contacts as u64,
+            stats.stored_energy.to_bits(),
+        ];
+        (grains, totals)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+        /// Skipping the pairs that were far apart at the rebuild changes no
+        /// bit: over many steps of drifting grains (rebuilt as the skin
+        /// demands), the forces equal those of a pass that tests every
+        /// candidate, which the engine does when told the grains may have
+        /// moved half the skin.
+        #[test]
+        fn the_near_lists_give_the_bits_of_testing_every_candidate(
+            grains in prop::collection::vec(
+                (prop::array::uniform3(0.0f64..6.0e-3), 0.8e-3f64..1.2e-3, prop::array::uniform3(-1.0f64..1.0)),
+                2..300,
+            ),
+            speed in prop_oneof![Just(1.0e-3), Just(0.05), Just(1.0)],
+        ) {
+            let materials = MaterialTable::single(Material::ICE).expect("valid");
+            let mut particles = Particles::new();
+            for (x, r, v) in &grains {
+                let spec = ParticleSpec::new(DVec3::from(*x), *r).with_velocity(speed * DVec3::from(*v));
+                particles.add(spec, &materials).expect("valid");
+            }
+            let model = hooke_with_friction(&materials);
+            let skin = 1.0e-4;
+            let mut grid = NeighbourGrid::new(skin).expect("valid");
+            let (mut near, mut all) = (ContactEngine::new(&model, false), ContactEngine::new(&model, false));
+            let mut every = particles.clone();
+            let dt = 1.0e-6;
+            let ctx = StepContext::new(dt, 0.0);
+            let mut fewer = false;
+            for step in 0..80 {
+                let moved = grid.largest_squared_displacement(&particles.position, 0);
+                if step == 0 || grid.beyond_half_skin(moved) {
+                    grid.build(&particles.position, particles.radius());
+                    near.rebuild(&particles, &grid, &[], &materials, |_| false);
+                    all.rebuild(&every, &grid, &[], &materials, |_| false);
+                }
+                let d = grid.largest_squared_displacement(&particles.position, 0).sqrt();
+                let (a, _) = near.compute(&model, &ctx, &mut particles, DVec3::ZERO, &[], &mut [], d, None);
+                let (b, _) = all.compute(&model, &ctx, &mut every, DVec3::ZERO, &[], &mut [], 0.5 * skin, None);
+                prop_assert_eq!(all.tested_pairs(), all.pairs().len());
+                prop_assert!(near.tested_pairs() <= all.tested_pairs());
+                fewer |= near.tested_pairs() < all.tested_pairs();
+                prop_assert_eq!(bits(&particles, &a), bits(&every, &b), "step {}", step);
+                prop_assert_eq!(near.pairs().history(), all.pairs().history());
+                for p in [&mut particles, &mut every] {
+                    let k = p.kinematics_mut();
+                    for (x, v) in k.position.iter_mut().zip(k.velocity.iter()) {
+                        *x += *v * dt;
+                    }
+                }
+            }
+            // slow grains leave pairs out (a check that the test tests)
+            prop_assert!(fewer || speed > 0.01 || near.pairs().len() < 2);
+        }
+    }
+
+    #[test]
+    fn the_pairs_far_apart_at_the_rebuild_are_tested_only_once_grains_move() {
+        // a row of grains with gaps, in turn: an overlap, a hundredth of the
+        // skin, half the skin
+        let materials = MaterialTable::single(Material::ICE).expect("valid");
+        let (r, skin) = (0.5e-3, 1.0e-4);
+        let gaps = [-1.0e-6, 0.01 * skin, 0.5 * skin];
+        let mut particles = Particles::new();
+        let mut x = 0.0;
+        for g in 0..30 {
+            particles
+                .add(ParticleSpec::new(DVec3::new(x, 0.0, 0.0), r), &materials)
+                .expect("valid");
+            x += 2.0 * r + gaps[g % 3];
+        }
+        let model = hooke_with_friction(&materials);
+        let mut grid = NeighbourGrid::new(skin).expect("valid");
+        grid.build(&particles.position, particles.radius());
+        let mut engine = ContactEngine::new(&model, false);
+        engine.rebuild(&particles, &grid, &[], &materials, |_| false);
+        assert_eq!(engine.pairs().len(), 29, "neighbours only");
+        let ctx = StepContext::new(1.0e-7, 0.0);
+        let pass = |engine: &mut ContactEngine, particles: &mut Particles, displacement| {
+            let (stats, _) = engine.compute(&model, &ctx, particles, DVec3::ZERO, &[], &mut [], displacement, None);
+            (stats.grain_contacts, engine.tested_pairs())
+        };
+        // at rest: the overlaps and the narrow gaps
+        assert_eq!(pass(&mut engine, &mut particles, 0.0), (10, 20));
+        // moved by a tenth of the skin: the narrow gaps still count, the
+        // wide ones (half the skin) not yet
+        assert_eq!(pass(&mut engine, &mut particles, 0.1 * skin), (10, 20));
+        // by a quarter: every pair
+        assert_eq!(pass(&mut engine, &mut particles, 0.25 * skin), (10, 29));
+        // the lists grow only until the next rebuild
+        assert_eq!(pass(&mut engine, &mut particles, 0.0), (10, 29));
+        engine.rebuild(&particles, &grid, &[], &materials, |_| false);
+        assert_eq!(pass(&mut engine, &mut particles, 0.0), (10, 20));
+    }
 
     #[test]
     fn a_bonded_pair_has_no_contact_force_in_any_partition() {
@@ -1117,7 +1422,7 @@ mod tests {
         );
         engine.mark_bonded(last);
         let ctx = StepContext::new(1.0e-7, 0.0);
-        let (stats, _) = engine.compute(&model, &ctx, &mut particles, DVec3::ZERO, &[], &mut [], None);
+        let (stats, _) = engine.compute(&model, &ctx, &mut particles, DVec3::ZERO, &[], &mut [], 0.0, None);
         assert_eq!(
             stats.grain_contacts,
             n - 2,

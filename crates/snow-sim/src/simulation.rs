@@ -59,6 +59,9 @@ pub struct Simulation {
     pub(crate) damping: Option<LocalDamping>,
     pub(crate) domain: Option<Domain>,
     pub(crate) grid: NeighbourGrid,
+    /// Largest squared distance of a grain from where it was at the last
+    /// rebuild, for the positions of the next force pass, m².
+    pub(crate) squared_displacement: f64,
     pub(crate) engine: ContactEngine,
     pub(crate) pool: Option<WorkerPool>,
     pub(crate) stats: ForceStats,
@@ -83,13 +86,14 @@ pub(crate) enum Pending {
     /// The closing kick of the step, of this length (s).
     Correct(f64),
     /// The closing kick and the next step's first half, both done in the
-    /// force pass; `moved` says whether a grain is then more than half the
-    /// skin from where it was at the last rebuild.
+    /// force pass, which also measured how far the grains then are from
+    /// where they were at the last rebuild.
     Predicted {
         /// Length of the next step, whose first half is done (s).
         dt: f64,
-        /// A grain has moved more than half the skin.
-        moved: bool,
+        /// Largest squared distance of a grain from where it was at the
+        /// last rebuild, m².
+        squared_displacement: f64,
     },
 }
 
@@ -204,6 +208,13 @@ impl Simulation {
     /// Neighbour rebuilds so far.
     pub fn rebuilds(&self) -> u64 {
         self.rebuilds
+    }
+
+    /// Candidate grain pairs the last force pass tested for contact: those
+    /// that were close enough at the last rebuild to touch by now, given
+    /// how far the grains have moved since (at most [`Self::pairs`]' count).
+    pub fn tested_pairs(&self) -> usize {
+        self.engine.tested_pairs()
     }
 
     /// Pairs dropped by rebuilds while still carrying history (0 unless
@@ -369,6 +380,7 @@ impl Simulation {
         for (r, w) in self.wall_reference.iter_mut().zip(&self.walls) {
             *r = w.point();
         }
+        self.squared_displacement = 0.0;
         self.rebuilds += 1;
     }
 
@@ -384,19 +396,19 @@ impl Simulation {
         wall_moved || self.grid.builds() == 0 || self.particles.len() != self.grid.reference_positions().len()
     }
 
-    fn needs_rebuild(&self) -> bool {
-        if self.walls_need_rebuild() {
-            return true;
-        }
+    /// Largest squared distance of a grain from where it was at the last
+    /// rebuild, m².
+    fn largest_squared_displacement(&self) -> f64 {
         let x = &self.particles.position;
         if rayon::current_num_threads() > 1 {
             use rayon::prelude::*;
             const GRAINS_PER_TASK: usize = 4096;
             x.par_chunks(GRAINS_PER_TASK)
                 .enumerate()
-                .any(|(c, x)| self.grid.moved_beyond_half_skin(x, c * GRAINS_PER_TASK))
+                .map(|(c, x)| self.grid.largest_squared_displacement(x, c * GRAINS_PER_TASK))
+                .reduce(|| 0.0, f64::max)
         } else {
-            self.grid.moved_beyond_half_skin(x, 0)
+            self.grid.largest_squared_displacement(x, 0)
         }
     }
 
@@ -409,9 +421,9 @@ impl Simulation {
     /// completes, and a scheme with a per-grain step,
     /// [`Integrator::per_grain`]), each partition's grains are then given
     /// their closing kick and the next step's first half, both of `dt`,
-    /// within the pass; the result is whether one of them has moved more
-    /// than half the skin since the last rebuild.
-    fn compute_forces_and_advance(&mut self, advance: Option<f64>) -> bool {
+    /// within the pass; the result is then the largest squared distance of
+    /// a grain from where it was at the last rebuild, m² (else zero).
+    fn compute_forces_and_advance(&mut self, advance: Option<f64>) -> f64 {
         self.wall_force.iter_mut().for_each(|f| *f = DVec3::ZERO);
         let ctx = StepContext::new(self.dt, self.time)
             .in_environment(self.environment)
@@ -421,7 +433,7 @@ impl Simulation {
         let finish = advance.zip(scheme).map(|(dt, scheme)| {
             move |mut grains: KinematicsMut<'_>, first: usize| {
                 scheme.correct_and_predict_range(grains.reborrow(), dt, dt);
-                grid.moved_beyond_half_skin(grains.position, first)
+                grid.largest_squared_displacement(grains.position, first)
             }
         });
         let (stats, moved) = self.engine.compute(
@@ -431,6 +443,7 @@ impl Simulation {
             self.gravity,
             &self.walls,
             &mut self.wall_force,
+            self.squared_displacement.sqrt(),
             finish.as_ref().map(|f| f as &Finish<'_>),
         );
         self.stats = stats;
@@ -565,7 +578,7 @@ impl Simulation {
                 suggested_dt: 0.2 * self.critical_dt,
             }));
         }
-        let moved = match std::mem::replace(&mut self.pending, Pending::Nothing) {
+        let measured = match std::mem::replace(&mut self.pending, Pending::Nothing) {
             Pending::Nothing => {
                 self.integrator.predict(&mut self.particles, dt);
                 None
@@ -574,7 +587,9 @@ impl Simulation {
                 self.integrator.correct_and_predict(&mut self.particles, ending, dt);
                 None
             }
-            Pending::Predicted { moved, .. } => Some(moved),
+            Pending::Predicted {
+                squared_displacement, ..
+            } => Some(squared_displacement),
         };
         for w in &mut self.walls {
             w.advance(dt);
@@ -582,10 +597,11 @@ impl Simulation {
         self.time += dt;
         self.physical_time += self.environment.time_scale() * dt;
         self.step += 1;
-        let rebuild = match moved {
-            Some(moved) => moved || self.walls_need_rebuild(),
-            None => self.needs_rebuild(),
+        self.squared_displacement = match measured {
+            Some(d2) => d2,
+            None => self.largest_squared_displacement(),
         };
+        let rebuild = self.walls_need_rebuild() || self.grid.beyond_half_skin(self.squared_displacement);
         if rebuild {
             // a state that is running away must not reach the grid
             self.check_stability()?;
@@ -594,8 +610,11 @@ impl Simulation {
         let defer = defer && self.step % self.monitor_every != 0;
         let contacts_only = self.bonds.is_none() && self.loads.is_empty() && self.damping.is_none();
         if defer && contacts_only && self.integrator.per_grain().is_some() {
-            let moved = self.compute_forces_and_advance(Some(dt));
-            self.pending = Pending::Predicted { dt, moved };
+            let squared_displacement = self.compute_forces_and_advance(Some(dt));
+            self.pending = Pending::Predicted {
+                dt,
+                squared_displacement,
+            };
         } else {
             self.compute_forces();
             self.bond_lifecycle();
