@@ -593,15 +593,24 @@ const MAX_PARTITIONS: usize = 8;
 /// for balancing the partitions.
 const GRAIN_WORK: u32 = 1;
 
-/// Relative work of a candidate pair (its distance test), and of one that
-/// touches (its geometry and laws): the one-thread profile of the granular
-/// benchmark scene spends a fifth of the step testing its 81,000 candidates
-/// and seven tenths on its 42,000 contacts.
-fn pair_work(touching: bool) -> u32 {
-    if touching {
-        7
+/// Relative work of a contact (its geometry and laws) and of a candidate
+/// tested without touching (its distance test): the one-thread profile of
+/// the granular benchmark scene spent a fifth of the step testing its
+/// 81,000 candidates and seven tenths on its 42,000 contacts.
+const CONTACT_WORK: u32 = 7;
+/// See [`CONTACT_WORK`].
+const TEST_WORK: u32 = 1;
+
+/// Relative work of a candidate grain pair of this gap (m) at a rebuild of
+/// this skin (m): one in the first near lists is tested, the others cost
+/// nothing until grains move.
+fn pair_work(gap: f64, skin: f64) -> u32 {
+    if gap < 0.0 {
+        CONTACT_WORK
+    } else if gap < FIRST_NEAR_GAP * skin {
+        TEST_WORK
     } else {
-        1
+        0
     }
 }
 
@@ -842,13 +851,14 @@ impl ContactEngine {
         self.work.resize(n, GRAIN_WORK);
         for &[i, j] in &self.candidates {
             let (i, j) = (i as usize, j as usize);
-            let reach = radius[i] + radius[j];
-            let touching = (x[j] - x[i]).length_squared() < reach * reach;
-            self.work[i.min(j)] += pair_work(touching);
+            let gap = (x[j] - x[i]).length() - (radius[i] + radius[j]);
+            self.work[i.min(j)] += pair_work(gap, skin);
         }
         for &(_, i, w) in &wall_candidates {
             let i = i as usize;
-            self.work[i] += pair_work(walls[w as usize].distance(x[i]) < radius[i]);
+            // every grain–wall candidate is tested
+            let touching = walls[w as usize].distance(x[i]) < radius[i];
+            self.work[i] += if touching { CONTACT_WORK } else { TEST_WORK };
         }
         let bounds = balanced_bounds(&self.work, parts);
         let owner = |g: u32| bounds[1..parts].partition_point(|&b| b <= g as usize);
