@@ -57,8 +57,37 @@ impl StabilityMonitor {
     }
 
     /// Checks all free grains after `step` of size `dt`; `stable_dt` is the
-    /// time step to suggest (s).
+    /// time step to suggest (s). The error names the first offending grain
+    /// in store order; the grains are checked in parallel when the current
+    /// rayon pool has more than one thread (and the `parallel` feature is
+    /// on), with the same answer.
     pub fn check(&self, p: &Particles, step: u64, dt: f64, stable_dt: f64) -> Result<(), InstabilityError> {
+        let first_in = |grains: std::ops::Range<usize>| self.first_unstable(p, grains, step, dt, stable_dt);
+        #[cfg(feature = "parallel")]
+        {
+            use rayon::prelude::*;
+            /// Grains per parallel task.
+            const GRAINS_PER_TASK: usize = 4096;
+            let n = p.len();
+            if rayon::current_num_threads() > 1 && n > GRAINS_PER_TASK {
+                let found = (0..n.div_ceil(GRAINS_PER_TASK))
+                    .into_par_iter()
+                    .find_map_first(|c| first_in(c * GRAINS_PER_TASK..((c + 1) * GRAINS_PER_TASK).min(n)));
+                return found.map_or(Ok(()), Err);
+            }
+        }
+        first_in(0..p.len()).map_or(Ok(()), Err)
+    }
+
+    /// The problem of the first unstable free grain of `grains`, if any.
+    fn first_unstable(
+        &self,
+        p: &Particles,
+        grains: std::ops::Range<usize>,
+        step: u64,
+        dt: f64,
+        stable_dt: f64,
+    ) -> Option<InstabilityError> {
         let limit = self.max_step_fraction;
         let suggested = stable_dt.min(0.5 * dt);
         let err = |i: usize, quantity, value| InstabilityError {
@@ -69,34 +98,34 @@ impl StabilityMonitor {
             dt,
             suggested_dt: suggested,
         };
-        for i in 0..p.len() {
+        for i in grains {
             if p.motion()[i] == MotionKind::Fixed {
                 continue;
             }
             let (x, v, w) = (p.position[i], p.velocity[i], p.angular_velocity[i]);
             if !x.is_finite() {
-                return Err(err(i, "non-finite position", f64::NAN));
+                return Some(err(i, "non-finite position", f64::NAN));
             }
             if !v.is_finite() {
-                return Err(err(i, "non-finite velocity", f64::NAN));
+                return Some(err(i, "non-finite velocity", f64::NAN));
             }
             if !w.is_finite() {
-                return Err(err(i, "non-finite angular velocity", f64::NAN));
+                return Some(err(i, "non-finite angular velocity", f64::NAN));
             }
             let r = p.radius()[i];
             let step_fraction = v.length() * dt / r;
             if step_fraction > limit {
                 let mut e = err(i, "displacement per step / radius", step_fraction);
                 e.suggested_dt = e.suggested_dt.min(dt * limit / step_fraction * 0.5);
-                return Err(e);
+                return Some(e);
             }
             let angle = w.length() * dt;
             if angle > limit {
                 let mut e = err(i, "rotation per step (rad)", angle);
                 e.suggested_dt = e.suggested_dt.min(dt * limit / angle * 0.5);
-                return Err(e);
+                return Some(e);
             }
         }
-        Ok(())
+        None
     }
 }

@@ -2,7 +2,7 @@
 //! bound to a core, and whether the idle ones wait for work by polling or
 //! by sleeping.
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Arc;
 
 use crate::SetupError;
@@ -62,8 +62,8 @@ impl WorkerPool {
             if !self.spin || self.pool.current_num_threads() < 2 {
                 return f();
             }
-            let stop = Arc::new(AtomicBool::new(false));
-            let _stop = StopOnDrop(stop.clone());
+            let polling = Arc::new(Polling::default());
+            let _stop = StopOnDrop(polling.clone());
             let caller = rayon::current_thread_index();
             self.pool.spawn_broadcast(move |worker| {
                 // the worker running `f` takes its copy only while it waits
@@ -71,22 +71,42 @@ impl WorkerPool {
                 if Some(worker.index()) == caller {
                     return;
                 }
-                while !stop.load(Ordering::Acquire) {
+                // counted before the flag is read: a loop that has not seen
+                // the end of its call is waited for (see `StopOnDrop`)
+                polling.active.fetch_add(1, Ordering::SeqCst);
+                while !polling.stop.load(Ordering::SeqCst) {
                     if rayon::yield_now() == Some(rayon::Yield::Idle) {
                         std::hint::spin_loop();
                     }
                 }
+                polling.active.fetch_sub(1, Ordering::SeqCst);
             });
             f()
         })
     }
 }
 
-/// Sets its flag when dropped, on return or unwind alike.
-struct StopOnDrop(Arc<AtomicBool>);
+/// The polling loops of one call: the flag that ends them and how many run.
+#[derive(Default)]
+struct Polling {
+    stop: AtomicBool,
+    active: AtomicUsize,
+}
+
+/// Ends the polling loops of a call when dropped, on return or unwind
+/// alike, and waits until they have ended. A loop left running past its
+/// call could take a piece of the next call's work, and wait inside it for
+/// the rest; there it would find its copy of the next call's loop, which
+/// polls until that call ends, on top of the piece the call waits for: the
+/// two would wait for each other for ever.
+struct StopOnDrop(Arc<Polling>);
 
 impl Drop for StopOnDrop {
     fn drop(&mut self) {
-        self.0.store(true, Ordering::Release);
+        self.0.stop.store(true, Ordering::SeqCst);
+        // a loop counted after this sees the flag before it takes any work
+        while self.0.active.load(Ordering::SeqCst) > 0 {
+            std::hint::spin_loop();
+        }
     }
 }
