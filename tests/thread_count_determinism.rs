@@ -205,3 +205,83 @@ fn a_scheme_without_a_per_grain_step_is_integrated_with_the_same_bits() {
         "Velocity Verlet in the force pass and through predict and correct",
     );
 }
+
+/// A run stopped by the checks of each grain at a monitored step: the
+/// error and the state it leaves, by tag (positions, velocities).
+type Stopped = (String, Vec<[u64; 6]>);
+
+/// The granular scene of [`run_with`], without walls but in a domain, run
+/// for 5 steps; then `disturb` sets velocities (given the time step), and
+/// the run goes on until the checks stop it, on `threads` threads with
+/// `scheme`.
+fn stopped_run(threads: usize, scheme: Box<dyn Integrator>, disturb: &dyn Fn(&mut Particles, f64)) -> Stopped {
+    let r = 0.5e-3;
+    let materials = MaterialTable::single(Material::ICE).expect("valid");
+    let mut grains = Particles::new();
+    let mut rng = SplitMix64::new(5);
+    for x in jittered_lattice(DVec3::ZERO, DVec3::new(0.03, 0.03, 1.0), r, 2.05 * r, 0.02 * r, 9000, 5) {
+        let v = DVec3::new(rng.next_f64() - 0.5, rng.next_f64() - 0.5, rng.next_f64() - 0.5);
+        grains
+            .add(ParticleSpec::new(x, r).with_velocity(v), &materials)
+            .expect("valid");
+    }
+    let right = grains.position.iter().map(|x| x.x).fold(f64::MIN, f64::max);
+    let model = ContactModel::new(
+        Box::new(WaltonBraun::from_restitution(1.0e5, 0.5).expect("valid")),
+        Box::new(CoulombSpring::new(2.0 / 7.0 * 1.0e5).expect("valid")),
+    );
+    let mut sim = SimulationBuilder::new(grains, materials, model)
+        .integrator(scheme)
+        // a wide skin: no rebuild (which checks the grains too) until the monitored step
+        .skin(4.0 * r)
+        .domain(Domain::new(DVec3::splat(-0.001), DVec3::new(right + 0.05 * r, 0.031, 0.05)).expect("valid"))
+        .threads(threads)
+        .build()
+        .expect("valid");
+    sim.run(5).expect("stable");
+    let (dt, rebuilds) = (sim.dt(), sim.rebuilds());
+    disturb(sim.particles_mut(), dt);
+    let e = sim.run(100).expect_err("the checks stop the run");
+    assert_eq!(sim.rebuilds(), rebuilds, "no rebuild before the check: {e}");
+    let p = sim.particles();
+    let mut by_tag: Vec<(u32, [u64; 6])> = (0..p.len())
+        .map(|i| {
+            let (x, v) = (p.position[i], p.velocity[i]);
+            (p.tag()[i].0, [x.x, x.y, x.z, v.x, v.y, v.z].map(f64::to_bits))
+        })
+        .collect();
+    by_tag.sort_by_key(|t| t.0);
+    (format!("{e:?}"), by_tag.into_iter().map(|t| t.1).collect())
+}
+
+#[test]
+fn the_checks_within_the_force_pass_stop_a_run_as_the_checks_after_it_do() {
+    let r = 0.5e-3;
+    // a few grains fast enough for the stability monitor
+    let too_fast = |p: &mut Particles, dt: f64| {
+        for i in (0..p.len()).filter(|i| i % 1500 == 700) {
+            p.velocity[i] = DVec3::new(0.0, 0.15 * r / dt, 0.0);
+        }
+    };
+    // the column of grains at the right, leaving the domain
+    let leaving = |p: &mut Particles, dt: f64| {
+        let right = p.position.iter().map(|x| x.x).fold(f64::MIN, f64::max);
+        for i in 0..p.len() {
+            if p.position[i].x > right - 0.5 * r {
+                p.velocity[i] = DVec3::new(0.02 * r / dt, 0.0, 0.0);
+            }
+        }
+    };
+    for (disturb, stop) in [
+        (&too_fast as &dyn Fn(&mut Particles, f64), "Unstable"),
+        (&leaving, "LeftDomain"),
+    ] {
+        let after = stopped_run(2, Box::new(WholeStore(VelocityVerlet::new())), disturb);
+        assert!(after.0.starts_with(stop) && after.0.contains("step: 10"), "{}", after.0);
+        for threads in [1, 2] {
+            let within = stopped_run(threads, Box::new(VelocityVerlet::new()), disturb);
+            assert_eq!(within.0, after.0, "{threads} threads: the error");
+            assert!(within.1 == after.1, "{threads} threads: the state the run stopped in");
+        }
+    }
+}

@@ -42,13 +42,22 @@ pub trait Integrator: Send + Sync + Debug {
     }
 }
 
-/// [`Integrator::correct_and_predict`] of a scheme that treats each grain
-/// alone, for any contiguous range of the store ([`Integrator::per_grain`]).
+/// The halves of a step of a scheme that treats each grain alone, for any
+/// contiguous range of the store ([`Integrator::per_grain`]). Each gives
+/// the grains of the range the same bits as the [`Integrator`] method of
+/// the same name on the whole store.
 pub trait PerGrainStep: Send + Sync {
-    /// [`Integrator::correct_and_predict`] of the grains in `grains` alone
-    /// (any contiguous range of the store), with the same bits for them as
-    /// the call on the whole store: the closing kick of the step of
-    /// `ending` (s), then the first half of the next step of `next` (s).
+    /// [`Integrator::predict`] of the grains in `grains` alone: the first
+    /// half of a step of `dt` (s).
+    fn predict_range(&self, grains: KinematicsMut<'_>, dt: f64);
+
+    /// [`Integrator::correct`] of the grains in `grains` alone: the second
+    /// half of a step of `dt` (s), once their forces are complete.
+    fn correct_range(&self, grains: KinematicsMut<'_>, dt: f64);
+
+    /// [`Integrator::correct_and_predict`] of the grains in `grains` alone:
+    /// the closing kick of the step of `ending` (s), then the first half of
+    /// the next step of `next` (s).
     fn correct_and_predict_range(&self, grains: KinematicsMut<'_>, ending: f64, next: f64);
 }
 
@@ -206,12 +215,7 @@ impl Integrator for VelocityVerlet {
     }
 
     fn correct(&self, particles: &mut Particles, dt: f64) {
-        let half = 0.5 * dt;
-        each_grain(particles.kinematics_mut(), |g, f, t, im, ii, _| {
-            // inverse mass and inertia are zero for grains that are not free
-            *g.v += f * (half * im);
-            *g.w += t * (half * ii);
-        });
+        each_grain(particles.kinematics_mut(), closing_kick(dt));
     }
 
     /// One pass: the closing kick, then the next step's kick and drift, the
@@ -227,8 +231,26 @@ impl Integrator for VelocityVerlet {
 }
 
 impl PerGrainStep for VelocityVerlet {
+    fn predict_range(&self, grains: KinematicsMut<'_>, dt: f64) {
+        each_grain_here(grains, &kick_and_drift_grain(0.5 * dt, dt, self.orientation));
+    }
+
+    fn correct_range(&self, grains: KinematicsMut<'_>, dt: f64) {
+        each_grain_here(grains, &closing_kick(dt));
+    }
+
     fn correct_and_predict_range(&self, grains: KinematicsMut<'_>, ending: f64, next: f64) {
         each_grain_here(grains, &self.closing_and_opening(ending, next));
+    }
+}
+
+/// The closing kick of a velocity Verlet step of `dt` (s), of one grain.
+fn closing_kick(dt: f64) -> impl GrainUpdate {
+    let half = 0.5 * dt;
+    move |g: Grain<'_>, f, t, im, ii, _| {
+        // inverse mass and inertia are zero for grains that are not free
+        *g.v += f * (half * im);
+        *g.w += t * (half * ii);
     }
 }
 
@@ -293,6 +315,12 @@ impl Integrator for SymplecticEuler {
 }
 
 impl PerGrainStep for SymplecticEuler {
+    fn predict_range(&self, grains: KinematicsMut<'_>, dt: f64) {
+        each_grain_here(grains, &kick_and_drift_grain(dt, dt, self.orientation));
+    }
+
+    fn correct_range(&self, _grains: KinematicsMut<'_>, _dt: f64) {}
+
     fn correct_and_predict_range(&self, grains: KinematicsMut<'_>, _ending: f64, next: f64) {
         // `correct` does nothing, so this is `predict` of the range
         each_grain_here(grains, &kick_and_drift_grain(next, next, self.orientation));

@@ -15,5 +15,5 @@ pub mod timestep;
 
 pub use damping::LocalDamping;
 pub use integrator::{Integrator, PerGrainStep, SymplecticEuler, VelocityVerlet};
-pub use stability::{InstabilityError, StabilityMonitor};
+pub use stability::{GrainMotion, GrainProblem, InstabilityError, StabilityMonitor};
 pub use timestep::CriticalTimeStep;

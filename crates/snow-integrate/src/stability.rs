@@ -1,7 +1,8 @@
 //! Guarding a run against divergence.
 
+use glam::DVec3;
 use snow_core::error::check_positive;
-use snow_core::{MotionKind, ParamError, Particles};
+use snow_core::{KinematicsMut, MotionKind, ParamError, Particles};
 use thiserror::Error;
 
 /// A run that became unstable. The run stops before the bad state reaches
@@ -62,70 +63,171 @@ impl StabilityMonitor {
     /// rayon pool has more than one thread (and the `parallel` feature is
     /// on), with the same answer.
     pub fn check(&self, p: &Particles, step: u64, dt: f64, stable_dt: f64) -> Result<(), InstabilityError> {
-        let first_in = |grains: std::ops::Range<usize>| self.first_unstable(p, grains, step, dt, stable_dt);
+        let all = GrainMotion::of(p);
+        let first_in = |grains: std::ops::Range<usize>| {
+            let start = grains.start;
+            self.first_problem(all.range(grains), dt, stable_dt)
+                .map(|problem| problem.offset(start))
+        };
+        let report = |found: Option<GrainProblem>| {
+            found.map_or(Ok(()), |problem| Err(problem.error(step, p.tag()[problem.grain].0, dt)))
+        };
+        let n = p.len();
         #[cfg(feature = "parallel")]
         {
             use rayon::prelude::*;
             /// Grains per parallel task.
             const GRAINS_PER_TASK: usize = 4096;
-            let n = p.len();
             if rayon::current_num_threads() > 1 && n > GRAINS_PER_TASK {
-                let found = (0..n.div_ceil(GRAINS_PER_TASK))
-                    .into_par_iter()
-                    .find_map_first(|c| first_in(c * GRAINS_PER_TASK..((c + 1) * GRAINS_PER_TASK).min(n)));
-                return found.map_or(Ok(()), Err);
+                return report(
+                    (0..n.div_ceil(GRAINS_PER_TASK))
+                        .into_par_iter()
+                        .find_map_first(|c| first_in(c * GRAINS_PER_TASK..((c + 1) * GRAINS_PER_TASK).min(n))),
+                );
             }
         }
-        first_in(0..p.len()).map_or(Ok(()), Err)
+        report(first_in(0..n))
     }
 
-    /// The problem of the first unstable free grain of `grains`, if any.
-    fn first_unstable(
-        &self,
-        p: &Particles,
-        grains: std::ops::Range<usize>,
-        step: u64,
-        dt: f64,
-        stable_dt: f64,
-    ) -> Option<InstabilityError> {
+    /// The problem of the first unstable free grain of `grains` after a
+    /// step of `dt` (s), if any, with `stable_dt` (s) as the step to suggest;
+    /// its index counts from the first grain of `grains`. This is the check
+    /// of [`StabilityMonitor::check`], for a range of the store (e.g. one
+    /// partition of a parallel pass, checked as its grains are done).
+    pub fn first_problem(&self, grains: GrainMotion<'_>, dt: f64, stable_dt: f64) -> Option<GrainProblem> {
         let limit = self.max_step_fraction;
         let suggested = stable_dt.min(0.5 * dt);
-        let err = |i: usize, quantity, value| InstabilityError {
-            step,
-            grain: p.tag()[i].0,
+        let problem = |grain: usize, quantity, value| GrainProblem {
+            grain,
             quantity,
             value,
-            dt,
             suggested_dt: suggested,
         };
-        for i in grains {
-            if p.motion()[i] == MotionKind::Fixed {
+        let GrainMotion {
+            position,
+            velocity,
+            angular_velocity,
+            radius,
+            motion,
+        } = grains;
+        for (i, &motion) in motion.iter().enumerate() {
+            if motion == MotionKind::Fixed {
                 continue;
             }
-            let (x, v, w) = (p.position[i], p.velocity[i], p.angular_velocity[i]);
+            let (x, v, w) = (position[i], velocity[i], angular_velocity[i]);
             if !x.is_finite() {
-                return Some(err(i, "non-finite position", f64::NAN));
+                return Some(problem(i, "non-finite position", f64::NAN));
             }
             if !v.is_finite() {
-                return Some(err(i, "non-finite velocity", f64::NAN));
+                return Some(problem(i, "non-finite velocity", f64::NAN));
             }
             if !w.is_finite() {
-                return Some(err(i, "non-finite angular velocity", f64::NAN));
+                return Some(problem(i, "non-finite angular velocity", f64::NAN));
             }
-            let r = p.radius()[i];
-            let step_fraction = v.length() * dt / r;
+            let step_fraction = v.length() * dt / radius[i];
             if step_fraction > limit {
-                let mut e = err(i, "displacement per step / radius", step_fraction);
+                let mut e = problem(i, "displacement per step / radius", step_fraction);
                 e.suggested_dt = e.suggested_dt.min(dt * limit / step_fraction * 0.5);
                 return Some(e);
             }
             let angle = w.length() * dt;
             if angle > limit {
-                let mut e = err(i, "rotation per step (rad)", angle);
+                let mut e = problem(i, "rotation per step (rad)", angle);
                 e.suggested_dt = e.suggested_dt.min(dt * limit / angle * 0.5);
                 return Some(e);
             }
         }
         None
+    }
+}
+
+/// What the stability monitor reads of a contiguous range of grains.
+#[derive(Debug, Clone, Copy)]
+pub struct GrainMotion<'a> {
+    /// Positions, m.
+    pub position: &'a [DVec3],
+    /// Velocities, m/s.
+    pub velocity: &'a [DVec3],
+    /// Angular velocities, rad/s.
+    pub angular_velocity: &'a [DVec3],
+    /// Radii, m.
+    pub radius: &'a [f64],
+    /// Motion kinds (fixed grains are not checked).
+    pub motion: &'a [MotionKind],
+}
+
+impl<'a> GrainMotion<'a> {
+    /// All grains of the store.
+    pub fn of(p: &'a Particles) -> Self {
+        Self {
+            position: &p.position,
+            velocity: &p.velocity,
+            angular_velocity: &p.angular_velocity,
+            radius: p.radius(),
+            motion: p.motion(),
+        }
+    }
+
+    /// The grains of a range of the store, as a pass over it holds them.
+    pub fn of_range(k: &'a KinematicsMut<'_>) -> Self {
+        Self {
+            position: k.position,
+            velocity: k.velocity,
+            angular_velocity: k.angular_velocity,
+            radius: k.radius,
+            motion: k.motion,
+        }
+    }
+
+    /// The grains `range` of these (indices counted from the first of these).
+    ///
+    /// # Panics
+    /// If `range` reaches beyond these grains.
+    pub fn range(&self, range: std::ops::Range<usize>) -> Self {
+        Self {
+            position: &self.position[range.clone()],
+            velocity: &self.velocity[range.clone()],
+            angular_velocity: &self.angular_velocity[range.clone()],
+            radius: &self.radius[range.clone()],
+            motion: &self.motion[range],
+        }
+    }
+}
+
+/// What the stability monitor found wrong with one grain
+/// ([`StabilityMonitor::first_problem`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GrainProblem {
+    /// Index of the grain in the range checked.
+    pub grain: usize,
+    /// What was wrong (see [`InstabilityError::quantity`]).
+    pub quantity: &'static str,
+    /// The offending value.
+    pub value: f64,
+    /// A time step that should be stable, s.
+    pub suggested_dt: f64,
+}
+
+impl GrainProblem {
+    /// The same problem, with its grain's index counted from `offset`
+    /// grains earlier (e.g. from the start of the store).
+    pub fn offset(self, offset: usize) -> Self {
+        Self {
+            grain: self.grain + offset,
+            ..self
+        }
+    }
+
+    /// The error for this problem at `step`, taken with the time step `dt`
+    /// (s), on the grain whose tag is `tag`.
+    pub fn error(&self, step: u64, tag: u32, dt: f64) -> InstabilityError {
+        InstabilityError {
+            step,
+            grain: tag,
+            quantity: self.quantity,
+            value: self.value,
+            dt,
+            suggested_dt: self.suggested_dt,
+        }
     }
 }

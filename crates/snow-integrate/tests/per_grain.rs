@@ -1,10 +1,11 @@
 //! A scheme that acts per grain gives every grain the same bits when its
-//! closing kick and next drift are done range by range (as the force pass
-//! does) as when they are done on the whole store at once.
+//! half steps (the first, the closing kick, and the two joined) are done
+//! range by range (as the force pass does) as when they are done on the
+//! whole store at once.
 
 use glam::{DQuat, DVec3};
 use proptest::prelude::*;
-use snow_core::{Material, MaterialTable, MotionKind, ParticleSpec, Particles};
+use snow_core::{KinematicsMut, Material, MaterialTable, MotionKind, ParticleSpec, Particles};
 use snow_integrate::{Integrator, SymplecticEuler, VelocityVerlet};
 
 /// One grain: velocity, spin, force, torque (scaled to the grain) and motion
@@ -49,6 +50,11 @@ fn bits(p: &Particles) -> Vec<[u64; 13]> {
         .collect()
 }
 
+/// A half step on the whole store.
+type Whole<'a> = &'a dyn Fn(&mut Particles);
+/// The same half step on one range of grains.
+type Ranged<'a> = &'a dyn Fn(KinematicsMut<'_>);
+
 fn vector() -> impl Strategy<Value = [f64; 3]> {
     prop::array::uniform3(-10.0..10.0f64)
 }
@@ -71,22 +77,36 @@ proptest! {
             let Some(per_grain) = scheme.per_grain() else {
                 return Err(TestCaseError::fail(format!("{} has no per-grain step", scheme.name())));
             };
-            let mut whole = store(&grains);
-            scheme.correct_and_predict(&mut whole, ending, next);
-
-            let mut ranged = store(&grains);
             let mut cuts: Vec<usize> = cuts.iter().map(|&c| c.min(grains.len())).collect();
             cuts.sort_unstable();
-            let mut rest = ranged.kinematics_mut();
-            let mut done = 0;
-            for cut in cuts {
-                let (range, tail) = rest.split_at(cut - done);
-                per_grain.correct_and_predict_range(range, ending, next);
-                (rest, done) = (tail, cut);
+            // each half step and the joined one, on the whole store and range by range
+            let halves: [(&str, Whole<'_>, Ranged<'_>); 3] = [
+                ("predict", &|p| scheme.predict(p, next), &|g| per_grain.predict_range(g, next)),
+                ("correct", &|p| scheme.correct(p, ending), &|g| per_grain.correct_range(g, ending)),
+                (
+                    "correct_and_predict",
+                    &|p| scheme.correct_and_predict(p, ending, next),
+                    &|g| per_grain.correct_and_predict_range(g, ending, next),
+                ),
+            ];
+            for (name, whole_step, range_step) in halves {
+                let mut whole = store(&grains);
+                whole_step(&mut whole);
+
+                let mut ranged = store(&grains);
+                let mut rest = ranged.kinematics_mut();
+                let mut done = 0;
+                for &cut in &cuts {
+                    let (range, tail) = rest.split_at(cut - done);
+                    range_step(range);
+                    (rest, done) = (tail, cut);
+                }
+                range_step(rest);
+                prop_assert!(bits(&whole) == bits(&ranged), "{} {name}: ranges differ from the whole store", scheme.name());
             }
-            per_grain.correct_and_predict_range(rest, ending, next);
-            prop_assert!(bits(&whole) == bits(&ranged), "{}: ranges differ from the whole store", scheme.name());
-            // and the step did something (free grains move)
+            // and the joined step did something (free grains move)
+            let mut whole = store(&grains);
+            scheme.correct_and_predict(&mut whole, ending, next);
             prop_assert!(bits(&whole) != bits(&store(&grains)) || grains.iter().all(|g| g.4 % 3 == 2));
         }
     }

@@ -575,9 +575,9 @@ fn mark_used(history: &[f64], width: usize, used: &mut Vec<bool>) {
 
 /// Work on one partition's grains, given once their forces are complete
 /// during [`ContactEngine::compute`]: their kinematics and the store index
-/// of the first; the largest of the answers is kept (they are squared
-/// displacements, m², never NaN).
-pub(crate) type Finish<'a> = dyn Fn(KinematicsMut<'_>, usize) -> f64 + Sync + 'a;
+/// of the first; what it answers for each partition is returned, in
+/// partition order (which is store order).
+pub(crate) type Finish<'a, T> = dyn Fn(KinematicsMut<'_>, usize) -> T + Sync + 'a;
 
 /// Grains per partition, at least (fewer grains make one partition). On
 /// two threads the granular benchmark scene (20,000 grains) ran 6 % faster
@@ -951,10 +951,10 @@ impl ContactEngine {
     ///
     /// With `finish`, each partition's grains are handed to it as soon as
     /// their forces are complete, within the pass (in parallel, with no
-    /// separate pass over the grains); the result is then the largest of
-    /// its answers. Without, it is zero.
+    /// separate pass over the grains); the result then holds its answers,
+    /// one per partition in store order. Without, it is empty.
     #[allow(clippy::too_many_arguments)]
-    pub(crate) fn compute(
+    pub(crate) fn compute<T: Send>(
         &mut self,
         model: &ContactModel,
         ctx: &StepContext,
@@ -963,8 +963,8 @@ impl ContactEngine {
         walls: &[Wall],
         wall_force: &mut [DVec3],
         displacement: f64,
-        finish: Option<&Finish<'_>>,
-    ) -> (ForceStats, f64) {
+        finish: Option<&Finish<'_, T>>,
+    ) -> (ForceStats, Vec<T>) {
         // the near lists serve while twice the displacement, with a margin,
         // stays below their bound; else they are made anew with a larger one
         let need = 2.0 * displacement + NEAR_MARGIN * self.skin;
@@ -1170,13 +1170,14 @@ impl ContactEngine {
                     own.torque[c.grain as usize - g0] += c.torque;
                 }
             }
-            finish.map_or(0.0, |finish| finish(own, g0))
+            finish.map(|finish| finish(own, g0))
         };
-        let finished = if parallel {
-            receivers.into_par_iter().map(receive).reduce(|| 0.0, f64::max)
+        let finished: Vec<Option<T>> = if parallel {
+            receivers.into_par_iter().map(receive).collect()
         } else {
-            receivers.into_iter().map(receive).fold(0.0, f64::max)
+            receivers.into_iter().map(receive).collect()
         };
+        let finished = finished.into_iter().flatten().collect();
         let mut stats = ForceStats::default();
         for part in partitions {
             for (total, f) in wall_force.iter_mut().zip(&part.wall_force) {
@@ -1271,7 +1272,10 @@ mod tests {
     use snow_contact::{ContactModel, Frictionless};
     use snow_core::{Material, MaterialTable, NeighbourGrid, ParticleSpec, Particles, StepContext};
 
-    use super::{balanced_bounds, ContactEngine, ForceStats};
+    use super::{balanced_bounds, ContactEngine, Finish, ForceStats};
+
+    /// No work on the grains within the pass.
+    const NO_FINISH: Option<&Finish<'static, ()>> = None;
 
     /// Hooke contact with damping and a tangential spring with history.
     fn hooke_with_friction(materials: &MaterialTable) -> ContactModel {
@@ -1346,8 +1350,8 @@ mod tests {
                     all.rebuild(&every, &grid, &[], &materials, |_| false);
                 }
                 let d = grid.largest_squared_displacement(&particles.position, 0).sqrt();
-                let (a, _) = near.compute(&model, &ctx, &mut particles, DVec3::ZERO, &[], &mut [], d, None);
-                let (b, _) = all.compute(&model, &ctx, &mut every, DVec3::ZERO, &[], &mut [], 0.5 * skin, None);
+                let (a, _) = near.compute(&model, &ctx, &mut particles, DVec3::ZERO, &[], &mut [], d, NO_FINISH);
+                let (b, _) = all.compute(&model, &ctx, &mut every, DVec3::ZERO, &[], &mut [], 0.5 * skin, NO_FINISH);
                 prop_assert_eq!(all.tested_pairs(), all.pairs().len());
                 prop_assert!(near.tested_pairs() <= all.tested_pairs());
                 fewer |= near.tested_pairs() < all.tested_pairs();
@@ -1388,7 +1392,16 @@ mod tests {
         assert_eq!(engine.pairs().len(), 29, "neighbours only");
         let ctx = StepContext::new(1.0e-7, 0.0);
         let pass = |engine: &mut ContactEngine, particles: &mut Particles, displacement| {
-            let (stats, _) = engine.compute(&model, &ctx, particles, DVec3::ZERO, &[], &mut [], displacement, None);
+            let (stats, _) = engine.compute(
+                &model,
+                &ctx,
+                particles,
+                DVec3::ZERO,
+                &[],
+                &mut [],
+                displacement,
+                NO_FINISH,
+            );
             (stats.grain_contacts, engine.tested_pairs())
         };
         // at rest: the overlaps and the narrow gaps
@@ -1432,7 +1445,7 @@ mod tests {
         );
         engine.mark_bonded(last);
         let ctx = StepContext::new(1.0e-7, 0.0);
-        let (stats, _) = engine.compute(&model, &ctx, &mut particles, DVec3::ZERO, &[], &mut [], 0.0, None);
+        let (stats, _) = engine.compute(&model, &ctx, &mut particles, DVec3::ZERO, &[], &mut [], 0.0, NO_FINISH);
         assert_eq!(
             stats.grain_contacts,
             n - 2,

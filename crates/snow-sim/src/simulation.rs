@@ -7,7 +7,7 @@ use snow_core::{
     Domain, Environment, KinematicsMut, MaterialTable, MergeReport, MotionKind, NeighbourGrid, PairKey, PairStore,
     ParamError, ParticleTag, Particles, StepContext, Wall,
 };
-use snow_integrate::{InstabilityError, Integrator, LocalDamping, StabilityMonitor};
+use snow_integrate::{GrainMotion, GrainProblem, InstabilityError, Integrator, LocalDamping, StabilityMonitor};
 
 use crate::bonds::{BondEngine, BondStats};
 use crate::energy::EnergyReport;
@@ -30,11 +30,15 @@ use crate::pool::WorkerPool;
 /// 6. stability monitor, wall work and energy bookkeeping.
 ///
 /// Within [`Simulation::run`], the second half of step 5 is left to the
-/// next step's first half, done in the same pass over the grains; and in a
-/// scene whose contact pass completes the forces (no bonds, point loads or
-/// damping), both are done inside the parallel force pass, partition by
-/// partition, together with the displacement check of step 2. The results
-/// are bitwise those of single steps.
+/// next step's first half, done in the same pass over the grains (with the
+/// displacement check of step 2). In a scene whose contact pass completes
+/// the forces (no bonds, point loads or damping), step 5 is done inside
+/// the parallel force pass, partition by partition, as soon as a
+/// partition's forces are complete: within a run together with the next
+/// step's first half and displacement check, and at a step the stability
+/// monitor checks together with the checks of step 6. The results are
+/// bitwise those of single steps, and a run stopped by the checks stops in
+/// the state of the end of the step that failed them.
 #[derive(Debug)]
 pub struct Simulation {
     pub(crate) particles: Particles,
@@ -396,47 +400,75 @@ impl Simulation {
         wall_moved || self.grid.builds() == 0 || self.particles.len() != self.grid.reference_positions().len()
     }
 
-    /// Largest squared distance of a grain from where it was at the last
-    /// rebuild, m².
-    fn largest_squared_displacement(&self) -> f64 {
-        let x = &self.particles.position;
-        if rayon::current_num_threads() > 1 {
-            use rayon::prelude::*;
-            const GRAINS_PER_TASK: usize = 4096;
-            x.par_chunks(GRAINS_PER_TASK)
-                .enumerate()
-                .map(|(c, x)| self.grid.largest_squared_displacement(x, c * GRAINS_PER_TASK))
-                .reduce(|| 0.0, f64::max)
-        } else {
-            self.grid.largest_squared_displacement(x, 0)
-        }
+    /// Opens the step of `dt` (s): the integrator's first half, after the
+    /// closing kick of the step of `ending` (s) if that was left to it.
+    /// Returns the largest squared distance of a grain from where it was
+    /// at the last rebuild, m², measured in the same pass over the grains
+    /// when the scheme has a per-grain step.
+    fn open_step(&mut self, ending: Option<f64>, dt: f64) -> f64 {
+        let Some(scheme) = self.integrator.per_grain() else {
+            match ending {
+                Some(ending) => self.integrator.correct_and_predict(&mut self.particles, ending, dt),
+                None => self.integrator.predict(&mut self.particles, dt),
+            }
+            let x = &self.particles.position;
+            return in_store_order(x.len(), |range| {
+                self.grid.largest_squared_displacement(&x[range.clone()], range.start)
+            })
+            .into_iter()
+            .fold(0.0, f64::max);
+        };
+        let grid = &self.grid;
+        let open = |mut grains: KinematicsMut<'_>, first: usize| {
+            match ending {
+                Some(ending) => scheme.correct_and_predict_range(grains.reborrow(), ending, dt),
+                None => scheme.predict_range(grains.reborrow(), dt),
+            }
+            grid.largest_squared_displacement(grains.position, first)
+        };
+        each_range(self.particles.kinematics_mut(), open)
+            .into_iter()
+            .fold(0.0, f64::max)
     }
 
     pub(crate) fn compute_forces(&mut self) {
-        self.compute_forces_and_advance(None);
+        self.compute_forces_and_end(StepEnd::Later);
     }
 
-    /// Computes all forces. With `advance = Some(dt)` (only for a scene
-    /// without bonds or point loads, whose forces the contact pass
-    /// completes, and a scheme with a per-grain step,
-    /// [`Integrator::per_grain`]), each partition's grains are then given
-    /// their closing kick and the next step's first half, both of `dt`,
-    /// within the pass; the result is then the largest squared distance of
-    /// a grain from where it was at the last rebuild, m² (else zero).
-    fn compute_forces_and_advance(&mut self, advance: Option<f64>) -> f64 {
+    /// Computes all forces. With an `end` other than [`StepEnd::Later`]
+    /// (only for a scene without bonds, point loads or damping, whose
+    /// forces the contact pass completes, and a scheme with a per-grain
+    /// step, [`Integrator::per_grain`]), each partition's grains are then
+    /// brought to the end of the step (and on) within the pass; the result
+    /// holds what that found, one entry per partition in store order.
+    fn compute_forces_and_end(&mut self, end: StepEnd) -> Vec<PartitionEnd> {
         self.wall_force.iter_mut().for_each(|f| *f = DVec3::ZERO);
         let ctx = StepContext::new(self.dt, self.time)
             .in_environment(self.environment)
             .at_physical_time(self.physical_time);
         let grid = &self.grid;
+        let checks = self.grain_checks();
         let scheme = self.integrator.per_grain();
-        let finish = advance.zip(scheme).map(|(dt, scheme)| {
-            move |mut grains: KinematicsMut<'_>, first: usize| {
-                scheme.correct_and_predict_range(grains.reborrow(), dt, dt);
-                grid.largest_squared_displacement(grains.position, first)
+        let finish = scheme.filter(|_| end != StepEnd::Later).map(|scheme| {
+            move |mut grains: KinematicsMut<'_>, first: usize| match end {
+                StepEnd::Later => PartitionEnd::default(),
+                StepEnd::Close { dt, check } => {
+                    scheme.correct_range(grains.reborrow(), dt);
+                    PartitionEnd {
+                        checked: check.then(|| checks.first_problems(GrainMotion::of_range(&grains), first)),
+                        ..PartitionEnd::default()
+                    }
+                }
+                StepEnd::CloseAndOpen { dt } => {
+                    scheme.correct_and_predict_range(grains.reborrow(), dt, dt);
+                    PartitionEnd {
+                        squared_displacement: grid.largest_squared_displacement(grains.position, first),
+                        ..PartitionEnd::default()
+                    }
+                }
             }
         });
-        let (stats, moved) = self.engine.compute(
+        let (stats, ends) = self.engine.compute(
             &self.model,
             &ctx,
             &mut self.particles,
@@ -444,7 +476,7 @@ impl Simulation {
             &self.walls,
             &mut self.wall_force,
             self.squared_displacement.sqrt(),
-            finish.as_ref().map(|f| f as &Finish<'_>),
+            finish.as_ref().map(|f| f as &Finish<'_, PartitionEnd>),
         );
         self.stats = stats;
         if let Some(b) = &mut self.bonds {
@@ -461,7 +493,7 @@ impl Simulation {
                 k.torque[i] += l.torque;
             }
         }
-        moved
+        ends
     }
 
     /// Removes broken bonds and forms new ones.
@@ -578,18 +610,12 @@ impl Simulation {
                 suggested_dt: 0.2 * self.critical_dt,
             }));
         }
-        let measured = match std::mem::replace(&mut self.pending, Pending::Nothing) {
-            Pending::Nothing => {
-                self.integrator.predict(&mut self.particles, dt);
-                None
-            }
-            Pending::Correct(ending) => {
-                self.integrator.correct_and_predict(&mut self.particles, ending, dt);
-                None
-            }
+        self.squared_displacement = match std::mem::replace(&mut self.pending, Pending::Nothing) {
+            Pending::Nothing => self.open_step(None, dt),
+            Pending::Correct(ending) => self.open_step(Some(ending), dt),
             Pending::Predicted {
                 squared_displacement, ..
-            } => Some(squared_displacement),
+            } => squared_displacement,
         };
         for w in &mut self.walls {
             w.advance(dt);
@@ -597,24 +623,36 @@ impl Simulation {
         self.time += dt;
         self.physical_time += self.environment.time_scale() * dt;
         self.step += 1;
-        self.squared_displacement = match measured {
-            Some(d2) => d2,
-            None => self.largest_squared_displacement(),
-        };
         let rebuild = self.walls_need_rebuild() || self.grid.beyond_half_skin(self.squared_displacement);
         if rebuild {
             // a state that is running away must not reach the grid
             self.check_stability()?;
             self.rebuild();
         }
-        let defer = defer && self.step % self.monitor_every != 0;
+        let monitored = self.step % self.monitor_every == 0;
+        let defer = defer && !monitored;
         let contacts_only = self.bonds.is_none() && self.loads.is_empty() && self.damping.is_none();
-        if defer && contacts_only && self.integrator.per_grain().is_some() {
-            let squared_displacement = self.compute_forces_and_advance(Some(dt));
-            self.pending = Pending::Predicted {
-                dt,
-                squared_displacement,
+        let mut checked = None;
+        if contacts_only && self.integrator.per_grain().is_some() {
+            // the force pass ends the step (and, deferred, opens the next)
+            let end = if defer {
+                StepEnd::CloseAndOpen { dt }
+            } else {
+                StepEnd::Close { dt, check: monitored }
             };
+            let ends = self.compute_forces_and_end(end);
+            if defer {
+                self.pending = Pending::Predicted {
+                    dt,
+                    squared_displacement: ends.iter().map(|e| e.squared_displacement).fold(0.0, f64::max),
+                };
+            } else if monitored {
+                checked = Some(
+                    ends.iter()
+                        .filter_map(|e| e.checked)
+                        .fold(GrainCheck::default(), GrainCheck::then),
+                );
+            }
         } else {
             self.compute_forces();
             self.bond_lifecycle();
@@ -631,38 +669,172 @@ impl Simulation {
             // power delivered to the grains: their force (−f) times wall velocity
             self.wall_work -= f.dot(w.velocity) * dt;
         }
-        if self.step % self.monitor_every == 0 {
-            self.check_stability()?;
+        if monitored {
+            match checked {
+                Some(found) => self.verdict(found)?,
+                None => self.check_stability()?,
+            }
         }
         Ok(())
     }
 
     /// Runs the stability monitor and the domain check now.
     pub fn check_stability(&self) -> Result<(), RunError> {
-        let stable_dt = 0.2 * self.critical_dt;
-        self.monitor.check(&self.particles, self.step, self.dt, stable_dt)?;
+        let checks = self.grain_checks();
+        let grains = GrainMotion::of(&self.particles);
+        let found = in_store_order(self.particles.len(), |range| {
+            checks.first_problems(grains.range(range.clone()), range.start)
+        });
+        self.verdict(found.into_iter().fold(GrainCheck::default(), GrainCheck::then))
+    }
+
+    /// The checks of each grain now.
+    fn grain_checks(&self) -> GrainChecks {
+        GrainChecks {
+            monitor: self.monitor,
+            domain: self.domain,
+            dt: self.dt,
+            stable_dt: 0.2 * self.critical_dt,
+        }
+    }
+
+    /// The error for what the checks of the grains `found`, with the
+    /// contact overlaps of the last force pass: first an unstable grain,
+    /// then too deep an overlap, then a grain outside the domain.
+    fn verdict(&self, found: GrainCheck) -> Result<(), RunError> {
+        let checks = self.grain_checks();
+        let tag = |i: usize| self.particles.tag().get(i).map_or(0, |t| t.0);
+        if let Some(problem) = found.unstable {
+            return Err(RunError::Unstable(problem.error(
+                self.step,
+                tag(problem.grain),
+                checks.dt,
+            )));
+        }
         if self.stats.worst_overlap > 0.5 {
             let i = self.stats.worst_grain as usize;
             return Err(RunError::Unstable(InstabilityError {
                 step: self.step,
-                grain: self.particles.tag().get(i).map_or(0, |t| t.0),
+                grain: tag(i),
                 quantity: "contact overlap / effective radius",
                 value: self.stats.worst_overlap,
-                dt: self.dt,
-                suggested_dt: stable_dt.min(0.5 * self.dt),
+                dt: checks.dt,
+                suggested_dt: checks.stable_dt.min(0.5 * checks.dt),
             }));
         }
-        if let Some(d) = &self.domain {
-            for i in 0..self.particles.len() {
-                if self.particles.motion()[i] != MotionKind::Fixed && !d.contains(self.particles.position[i]) {
-                    return Err(RunError::LeftDomain {
-                        step: self.step,
-                        grain: self.particles.tag()[i].0,
-                        position: self.particles.position[i],
-                    });
-                }
-            }
+        if let Some(i) = found.outside {
+            return Err(RunError::LeftDomain {
+                step: self.step,
+                grain: tag(i),
+                position: self.particles.position[i],
+            });
         }
         Ok(())
+    }
+}
+
+/// What the force pass does with each partition's grains once their
+/// forces are complete.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum StepEnd {
+    /// Nothing: the step is ended after the pass.
+    Later,
+    /// The closing kick of the step of `dt` (s); with `check`, then the
+    /// checks of each grain ([`GrainChecks`]).
+    Close { dt: f64, check: bool },
+    /// The closing kick of the step of `dt` (s) and the first half of the
+    /// next, of the same length, then the largest squared displacement.
+    CloseAndOpen { dt: f64 },
+}
+
+/// What ending the step found for one partition's grains.
+#[derive(Debug, Clone, Copy, Default)]
+struct PartitionEnd {
+    /// Largest squared distance of a grain from where it was at the last
+    /// rebuild, m² ([`StepEnd::CloseAndOpen`]).
+    squared_displacement: f64,
+    /// The checks of the grains ([`StepEnd::Close`] with `check`).
+    checked: Option<GrainCheck>,
+}
+
+/// What is checked of each grain at the end of a monitored step: the
+/// stability monitor, and that a grain that is not fixed is in the domain.
+#[derive(Debug, Clone, Copy)]
+struct GrainChecks {
+    monitor: StabilityMonitor,
+    domain: Option<Domain>,
+    /// The time step, s.
+    dt: f64,
+    /// The time step to suggest, s.
+    stable_dt: f64,
+}
+
+impl GrainChecks {
+    /// The first problems of `grains`, the grains from store index `first` on.
+    fn first_problems(&self, grains: GrainMotion<'_>, first: usize) -> GrainCheck {
+        let unstable = self.monitor.first_problem(grains, self.dt, self.stable_dt);
+        let outside = self.domain.and_then(|d| {
+            let inside = |(x, motion): (&DVec3, &MotionKind)| *motion == MotionKind::Fixed || d.contains(*x);
+            grains.position.iter().zip(grains.motion).position(|g| !inside(g))
+        });
+        GrainCheck {
+            unstable: unstable.map(|p| p.offset(first)),
+            outside: outside.map(|i| i + first),
+        }
+    }
+}
+
+/// The first problems found among grains, by store index.
+#[derive(Debug, Clone, Copy, Default)]
+struct GrainCheck {
+    /// The first grain the stability monitor rejects.
+    unstable: Option<GrainProblem>,
+    /// The first grain outside the domain.
+    outside: Option<usize>,
+}
+
+impl GrainCheck {
+    /// The first problems of these grains and then `later` ones.
+    fn then(self, later: GrainCheck) -> GrainCheck {
+        GrainCheck {
+            unstable: self.unstable.or(later.unstable),
+            outside: self.outside.or(later.outside),
+        }
+    }
+}
+
+/// Grains per task of a pass over the grains outside the force pass.
+const GRAINS_PER_TASK: usize = 4096;
+
+/// `f` of each range of `GRAINS_PER_TASK` of the `n` grains, in parallel
+/// when the current rayon pool has more than one thread; the answers in
+/// store order.
+fn in_store_order<T: Send>(n: usize, f: impl Fn(std::ops::Range<usize>) -> T + Sync) -> Vec<T> {
+    let range = |c: usize| c * GRAINS_PER_TASK..((c + 1) * GRAINS_PER_TASK).min(n);
+    let tasks = n.div_ceil(GRAINS_PER_TASK);
+    if rayon::current_num_threads() > 1 && tasks > 1 {
+        use rayon::prelude::*;
+        (0..tasks).into_par_iter().map(|c| f(range(c))).collect()
+    } else {
+        vec![f(0..n)]
+    }
+}
+
+/// `f` of each range of `GRAINS_PER_TASK` of the grains and the store
+/// index of its first, in parallel when the current rayon pool has more
+/// than one thread; the answers in store order.
+fn each_range<T: Send>(grains: KinematicsMut<'_>, f: impl Fn(KinematicsMut<'_>, usize) -> T + Sync) -> Vec<T> {
+    if rayon::current_num_threads() > 1 && grains.len() > GRAINS_PER_TASK {
+        use rayon::prelude::*;
+        let mut tasks = Vec::with_capacity(grains.len().div_ceil(GRAINS_PER_TASK));
+        let mut rest = grains;
+        while !rest.is_empty() {
+            let (task, tail) = rest.split_at(GRAINS_PER_TASK);
+            tasks.push((tasks.len() * GRAINS_PER_TASK, task));
+            rest = tail;
+        }
+        tasks.into_par_iter().map(|(first, task)| f(task, first)).collect()
+    } else {
+        vec![f(grains, 0)]
     }
 }
