@@ -489,13 +489,15 @@ impl<'a> Bodies<'a> {
     }
 }
 
-/// A candidate grain pair the force pass tests: its members and its row in
-/// the history of its partition's pairs.
+/// A candidate grain pair the force pass tests: its members, its row in
+/// the history of its partition's pairs and its material pair (kept here,
+/// so that the pass reads one array per pair, sixteen bytes a pair).
 #[derive(Debug, Clone, Copy)]
 struct NearPair {
     first: u32,
     second: u32,
     row: u32,
+    material: u32,
 }
 
 /// Margin of the near lists, a fraction of the skin: a pair is left out
@@ -530,6 +532,7 @@ fn near_gap_for(need: f64, skin: f64) -> f64 {
 fn make_near(
     first: &[u32],
     second: &[u32],
+    material: &[u32],
     bonded: &[bool],
     gap: &[f64],
     near_gap: f64,
@@ -540,8 +543,8 @@ fn make_near(
 ) {
     near.clear();
     touched.clear();
-    let pairs = first.iter().zip(second).zip(bonded).zip(gap);
-    for (k, (((&first, &second), &bonded), &gap)) in pairs.enumerate() {
+    let pairs = first.iter().zip(second).zip(material).zip(bonded).zip(gap);
+    for (k, ((((&first, &second), &material), &bonded), &gap)) in pairs.enumerate() {
         // a NaN gap (positions that diverged) is tested, not trusted
         let far = gap >= near_gap;
         if !bonded && !far {
@@ -549,6 +552,7 @@ fn make_near(
                 first,
                 second,
                 row: k as u32,
+                material,
             });
             touched.push(history.get(k * width..(k + 1) * width).is_some_and(is_used));
         }
@@ -1057,6 +1061,7 @@ impl ContactEngine {
                     make_near(
                         first,
                         second,
+                        material,
                         bonded,
                         gap,
                         near_gap,
@@ -1079,7 +1084,7 @@ impl ContactEngine {
                     #[inline(always)]
                     |a, k, geometry| {
                         let pair = near[k];
-                        bodies.fill_pair(a, (pair.first, pair.second, material[pair.row as usize]), geometry)
+                        bodies.fill_pair(a, (pair.first, pair.second, pair.material), geometry)
                     },
                     scratch,
                     #[inline(always)]
@@ -1220,6 +1225,7 @@ impl ContactEngine {
         make_near(
             first,
             second,
+            &self.pair_material,
             bonded,
             gap,
             f64::INFINITY,
@@ -1238,11 +1244,7 @@ impl ContactEngine {
             |start, t| bodies.mark_touching(&all[start..start + t.len()], t),
             |a, k, geometry| {
                 let pair = all[k];
-                bodies.fill_pair(
-                    a,
-                    (pair.first, pair.second, self.pair_material[pair.row as usize]),
-                    geometry,
-                )
+                bodies.fill_pair(a, (pair.first, pair.second, pair.material), geometry)
             },
             &mut scratch,
             |[i, j], pf| visit(i as usize, Partner::Grain(j as usize), pf),

@@ -803,15 +803,26 @@ impl GrainCheck {
     }
 }
 
-/// Grains per task of a pass over the grains outside the force pass.
-const GRAINS_PER_TASK: usize = 4096;
+/// Fewest grains per task of a pass over the grains outside the force pass.
+const MIN_GRAINS_PER_TASK: usize = 1024;
 
-/// `f` of each range of `GRAINS_PER_TASK` of the `n` grains, in parallel
+/// Tasks per thread of such a pass: a few, so that the threads share the
+/// grains about evenly.
+const TASKS_PER_THREAD: usize = 4;
+
+/// Grains per task of a pass over `n` grains on the current rayon pool.
+fn grains_per_task(n: usize) -> usize {
+    n.div_ceil(TASKS_PER_THREAD * rayon::current_num_threads())
+        .max(MIN_GRAINS_PER_TASK)
+}
+
+/// `f` of each range of [`grains_per_task`] of the `n` grains, in parallel
 /// when the current rayon pool has more than one thread; the answers in
 /// store order.
 fn in_store_order<T: Send>(n: usize, f: impl Fn(std::ops::Range<usize>) -> T + Sync) -> Vec<T> {
-    let range = |c: usize| c * GRAINS_PER_TASK..((c + 1) * GRAINS_PER_TASK).min(n);
-    let tasks = n.div_ceil(GRAINS_PER_TASK);
+    let per_task = grains_per_task(n);
+    let range = |c: usize| c * per_task..((c + 1) * per_task).min(n);
+    let tasks = n.div_ceil(per_task);
     if rayon::current_num_threads() > 1 && tasks > 1 {
         use rayon::prelude::*;
         (0..tasks).into_par_iter().map(|c| f(range(c))).collect()
@@ -820,17 +831,18 @@ fn in_store_order<T: Send>(n: usize, f: impl Fn(std::ops::Range<usize>) -> T + S
     }
 }
 
-/// `f` of each range of `GRAINS_PER_TASK` of the grains and the store
+/// `f` of each range of [`grains_per_task`] of the grains and the store
 /// index of its first, in parallel when the current rayon pool has more
 /// than one thread; the answers in store order.
 fn each_range<T: Send>(grains: KinematicsMut<'_>, f: impl Fn(KinematicsMut<'_>, usize) -> T + Sync) -> Vec<T> {
-    if rayon::current_num_threads() > 1 && grains.len() > GRAINS_PER_TASK {
+    let per_task = grains_per_task(grains.len());
+    if rayon::current_num_threads() > 1 && grains.len() > per_task {
         use rayon::prelude::*;
-        let mut tasks = Vec::with_capacity(grains.len().div_ceil(GRAINS_PER_TASK));
+        let mut tasks = Vec::with_capacity(grains.len().div_ceil(per_task));
         let mut rest = grains;
         while !rest.is_empty() {
-            let (task, tail) = rest.split_at(GRAINS_PER_TASK);
-            tasks.push((tasks.len() * GRAINS_PER_TASK, task));
+            let (task, tail) = rest.split_at(per_task);
+            tasks.push((tasks.len() * per_task, task));
             rest = tail;
         }
         tasks.into_par_iter().map(|(first, task)| f(task, first)).collect()
