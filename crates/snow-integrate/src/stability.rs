@@ -96,13 +96,11 @@ impl StabilityMonitor {
     /// partition of a parallel pass, checked as its grains are done).
     pub fn first_problem(&self, grains: GrainMotion<'_>, dt: f64, stable_dt: f64) -> Option<GrainProblem> {
         let limit = self.max_step_fraction;
-        let suggested = stable_dt.min(0.5 * dt);
-        let problem = |grain: usize, quantity, value| GrainProblem {
-            grain,
-            quantity,
-            value,
-            suggested_dt: suggested,
-        };
+        // a quick test without roots or divisions first: it passes only
+        // grains the exact test passes (its bounds are smaller by far more
+        // than rounding; NaN and infinity fail it), so only a grain near or
+        // beyond a limit takes the exact test
+        let (dt2, squared_limit) = (dt * dt, limit * limit * (1.0 - 1e-9));
         let GrainMotion {
             position,
             velocity,
@@ -114,28 +112,50 @@ impl StabilityMonitor {
             if motion == MotionKind::Fixed {
                 continue;
             }
-            let (x, v, w) = (position[i], velocity[i], angular_velocity[i]);
-            if !x.is_finite() {
-                return Some(problem(i, "non-finite position", f64::NAN));
+            let (x, v, w, r) = (position[i], velocity[i], angular_velocity[i], radius[i]);
+            let quick = x.is_finite()
+                & (v.length_squared() * dt2 <= squared_limit * (r * r))
+                & (w.length_squared() * dt2 <= squared_limit);
+            if !quick {
+                if let Some(found) = self.exact_problem(&grains, i, dt, stable_dt) {
+                    return Some(found);
+                }
             }
-            if !v.is_finite() {
-                return Some(problem(i, "non-finite velocity", f64::NAN));
-            }
-            if !w.is_finite() {
-                return Some(problem(i, "non-finite angular velocity", f64::NAN));
-            }
-            let step_fraction = v.length() * dt / radius[i];
-            if step_fraction > limit {
-                let mut e = problem(i, "displacement per step / radius", step_fraction);
-                e.suggested_dt = e.suggested_dt.min(dt * limit / step_fraction * 0.5);
-                return Some(e);
-            }
-            let angle = w.length() * dt;
-            if angle > limit {
-                let mut e = problem(i, "rotation per step (rad)", angle);
-                e.suggested_dt = e.suggested_dt.min(dt * limit / angle * 0.5);
-                return Some(e);
-            }
+        }
+        None
+    }
+
+    /// The exact test of grain `i` of `grains` (see
+    /// [`StabilityMonitor::first_problem`]).
+    fn exact_problem(&self, grains: &GrainMotion<'_>, i: usize, dt: f64, stable_dt: f64) -> Option<GrainProblem> {
+        let limit = self.max_step_fraction;
+        let problem = |quantity, value| GrainProblem {
+            grain: i,
+            quantity,
+            value,
+            suggested_dt: stable_dt.min(0.5 * dt),
+        };
+        let (x, v, w) = (grains.position[i], grains.velocity[i], grains.angular_velocity[i]);
+        if !x.is_finite() {
+            return Some(problem("non-finite position", f64::NAN));
+        }
+        if !v.is_finite() {
+            return Some(problem("non-finite velocity", f64::NAN));
+        }
+        if !w.is_finite() {
+            return Some(problem("non-finite angular velocity", f64::NAN));
+        }
+        let step_fraction = v.length() * dt / grains.radius[i];
+        if step_fraction > limit {
+            let mut e = problem("displacement per step / radius", step_fraction);
+            e.suggested_dt = e.suggested_dt.min(dt * limit / step_fraction * 0.5);
+            return Some(e);
+        }
+        let angle = w.length() * dt;
+        if angle > limit {
+            let mut e = problem("rotation per step (rad)", angle);
+            e.suggested_dt = e.suggested_dt.min(dt * limit / angle * 0.5);
+            return Some(e);
         }
         None
     }
@@ -228,6 +248,71 @@ impl GrainProblem {
             value: self.value,
             dt,
             suggested_dt: self.suggested_dt,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::DVec3;
+    use proptest::prelude::*;
+    use snow_core::MotionKind;
+
+    use super::{GrainMotion, StabilityMonitor};
+
+    /// A speed or spin about the limit, or beyond any: a factor of the
+    /// limit (just below, at or just above it, or far from it), or not
+    /// finite.
+    fn about_the_limit() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            (0.0..2.0f64),
+            (-4i64..=4).prop_map(|k| 1.0 + k as f64 * f64::EPSILON),
+            Just(f64::NAN),
+            Just(f64::INFINITY),
+            Just(1e200),
+        ]
+    }
+
+    proptest! {
+        /// The quick test in front of the exact one changes no answer: the
+        /// first problem is the first grain the exact test finds at fault.
+        #[test]
+        fn the_quick_test_passes_only_what_the_exact_test_passes(
+            grains in prop::collection::vec(
+                (about_the_limit(), about_the_limit(), prop::bool::weighted(0.05), 0u8..3, 1e-4..1e-2f64),
+                1..60,
+            ),
+            dt in 1e-8..1e-4f64,
+        ) {
+            let monitor = StabilityMonitor::default();
+            let limit = monitor.max_step_fraction();
+            let n = grains.len();
+            let mut position = vec![DVec3::ZERO; n];
+            let (mut velocity, mut spin) = (vec![DVec3::ZERO; n], vec![DVec3::ZERO; n]);
+            let (mut radius, mut motion) = (vec![0.0; n], vec![MotionKind::Free; n]);
+            for (k, &(speed, rate, lost, kind, r)) in grains.iter().enumerate() {
+                // along a diagonal, so that the length is rounded
+                let along = DVec3::new(1.0, 2.0, 2.0) / 3.0;
+                velocity[k] = along * (speed * limit * r / dt);
+                spin[k] = along * (rate * limit / dt);
+                radius[k] = r;
+                motion[k] = [MotionKind::Free, MotionKind::Prescribed, MotionKind::Fixed][kind as usize];
+                if lost {
+                    position[k].y = f64::NAN;
+                }
+            }
+            let grains = GrainMotion {
+                position: &position,
+                velocity: &velocity,
+                angular_velocity: &spin,
+                radius: &radius,
+                motion: &motion,
+            };
+            let exact = (0..n)
+                .filter(|&i| motion[i] != MotionKind::Fixed)
+                .find_map(|i| monitor.exact_problem(&grains, i, dt, 1e-9));
+            let found = monitor.first_problem(grains, dt, 1e-9);
+            prop_assert_eq!(format!("{found:?}"), format!("{exact:?}"));
         }
     }
 }
