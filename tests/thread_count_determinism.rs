@@ -8,8 +8,9 @@ use snow_dem::core::Environment;
 use snow_dem::prelude::*;
 use snow_dem::sim::scene::{jittered_lattice, SplitMix64};
 
-/// Positions and angular velocities (bits, by tag), rebuilds, ruptures.
-type Outcome = (Vec<[u64; 3]>, Vec<[u64; 3]>, u64, usize);
+/// Positions and angular velocities (bits, by tag), rebuilds, ruptures,
+/// and the elastic energy stored in the contacts (bits).
+type Outcome = (Vec<[u64; 3]>, Vec<[u64; 3]>, u64, usize, u64);
 
 fn run(threads: usize, bonded: bool, aging: bool) -> Outcome {
     run_with(threads, false, bonded, aging, false, Box::new(VelocityVerlet::new()))
@@ -138,11 +139,16 @@ fn run_with(
         })
         .collect();
     by_tag.sort_by_key(|t| t.0);
+    // the last step of a call reports the contacts' energy (where bonds
+    // hold every touching pair, there is none)
+    let stored = sim.force_stats().stored_energy;
+    assert!(stored > 0.0 || bonded, "stored energy {stored} J");
     (
         by_tag.iter().map(|t| t.1).collect(),
         by_tag.iter().map(|t| t.2).collect(),
         sim.rebuilds(),
         sim.ruptures().len(),
+        stored.to_bits(),
     )
 }
 
@@ -152,6 +158,7 @@ fn assert_same_bits(a: &Outcome, b: &Outcome, what: &str) {
     assert_eq!((a.2, a.3), (b.2, b.3), "rebuilds or ruptures differ: {what}");
     assert!(a.0 == b.0, "positions differ: {what}");
     assert!(a.1 == b.1, "angular velocities differ: {what}");
+    assert_eq!(a.4, b.4, "stored energies differ: {what}");
 }
 
 #[test]

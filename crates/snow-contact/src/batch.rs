@@ -197,6 +197,26 @@ impl NormalBatch {
         self.stiffness[k] = f.stiffness;
         self.energy[k] = f.energy;
     }
+
+    /// Sets the results of contacts `0..n` to `law(k)`, and their
+    /// energies only if `energy` (else they stay as they were, and a law
+    /// inlined here does not compute them; see [`StepContext::energy`]).
+    ///
+    /// [`StepContext::energy`]: snow_core::StepContext::energy
+    #[inline(always)]
+    pub fn fill(&mut self, n: usize, energy: bool, mut law: impl FnMut(usize) -> NormalForce) {
+        if energy {
+            for k in 0..n {
+                self.set(k, &law(k));
+            }
+        } else {
+            for k in 0..n {
+                let f = law(k);
+                self.force[k] = f.force;
+                self.stiffness[k] = f.stiffness;
+            }
+        }
+    }
 }
 
 /// What a tangential law returns for a batch: the fields of
@@ -230,6 +250,14 @@ impl TangentialBatch {
             energy: self.energy[k],
             sliding: self.sliding[k],
         }
+    }
+
+    /// Sets the result of contact `k` but its energy (see
+    /// [`NormalBatch::fill`]).
+    #[inline(always)]
+    pub fn set_without_energy(&mut self, k: usize, f: &TangentialForce) {
+        set3(&mut self.force, k, f.force);
+        self.sliding[k] = f.sliding;
     }
 
     /// Sets the result of contact `k`.

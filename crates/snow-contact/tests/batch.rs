@@ -114,9 +114,10 @@ proptest! {
     fn batch_normal_forces_are_the_per_contact_forces(
         contacts in prop::collection::vec(contact(), 1..=BATCH),
     ) {
-        let ctx = StepContext::new(1e-7, 0.0);
         let batch = batch_of(&contacts);
-        for law in normal_laws() {
+        // with and without the stored energies (which only the first must give)
+        let with_energy = StepContext::new(1e-7, 0.0);
+        for (law, ctx) in normal_laws().iter().flat_map(|law| [(law, with_energy), (law, with_energy.without_energy())]) {
             let w = law.history_len();
             let mut history = lanes(&contacts, w);
             for h in history.iter_mut().take(1) {
@@ -130,8 +131,12 @@ proptest! {
                 if let Some(v) = row.first_mut() {
                     *v = v.abs();
                 }
-                let one = law.force(g, &mut row, &ctx);
-                prop_assert_eq!(out.get(k), one, "{} contact {}", law.name(), k);
+                let one = law.force(g, &mut row, &with_energy);
+                let mut got = out.get(k);
+                if !ctx.energy {
+                    got.energy = one.energy;
+                }
+                prop_assert_eq!(got, one, "{} contact {} (energy asked: {})", law.name(), k, ctx.energy);
                 for (f, v) in row.iter().enumerate() {
                     prop_assert_eq!(history[f][k], *v, "{} history {} of contact {}", law.name(), f, k);
                 }
@@ -172,21 +177,26 @@ proptest! {
         contacts in prop::collection::vec(contact(), 1..=BATCH),
         normal_force in prop::collection::vec(0.0f64..1.0, BATCH),
     ) {
-        let ctx = StepContext::new(1e-7, 0.0);
         let batch = batch_of(&contacts);
         let mut normal = NormalBatch::default();
         for (k, f) in normal_force.iter().enumerate() {
             normal.set(k, &NormalForce { force: *f, stiffness: 1.0e5, energy: 0.0 });
         }
-        for law in tangential_laws() {
+        // with and without the stored energies (which only the first must give)
+        let with_energy = StepContext::new(1e-7, 0.0);
+        for (law, ctx) in tangential_laws().iter().flat_map(|law| [(law, with_energy), (law, with_energy.without_energy())]) {
             let w = law.history_len();
             let mut history = lanes(&contacts, w);
             let mut out = TangentialBatch::default();
             law.force_batch(&batch, &normal, &mut history, &ctx, &mut out);
             for (k, (g, row)) in contacts.iter().enumerate() {
                 let mut row: Vec<f64> = row[..w].to_vec();
-                let one = law.force(g, &normal.get(k), &mut row, &ctx);
-                prop_assert_eq!(out.get(k), one, "{} contact {}", law.name(), k);
+                let one = law.force(g, &normal.get(k), &mut row, &with_energy);
+                let mut got = out.get(k);
+                if !ctx.energy {
+                    got.energy = one.energy;
+                }
+                prop_assert_eq!(got, one, "{} contact {} (energy asked: {})", law.name(), k, ctx.energy);
                 for (f, v) in row.iter().enumerate() {
                     prop_assert_eq!(history[f][k], *v, "{} history {} of contact {}", law.name(), f, k);
                 }

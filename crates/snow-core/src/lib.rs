@@ -36,6 +36,12 @@ pub struct StepContext {
     /// Physical time: the simulated time with every step counted S times,
     /// Σ S Δt, s (equal to `time` without time scaling).
     pub physical_time: f64,
+    /// Whether anything reads the elastic energy stored in each contact
+    /// (J) in this pass. When false, a law's batch method may leave the
+    /// energies of its batch as they were: the simulation asks for them
+    /// only at the steps whose state can be read (not at the steps inside
+    /// a run whose end is left to the next one). True unless set otherwise.
+    pub energy: bool,
 }
 
 impl StepContext {
@@ -47,7 +53,15 @@ impl StepContext {
             time,
             environment: Environment::default(),
             physical_time: time,
+            energy: true,
         }
+    }
+
+    /// The same context, whose stored energies no one reads
+    /// ([`StepContext::energy`]).
+    pub fn without_energy(mut self) -> Self {
+        self.energy = false;
+        self
     }
 
     /// The same context at physical time `physical_time` (s).

@@ -53,7 +53,10 @@ pub const CHUNK: usize = BATCH;
 /// What one force pass found.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct ForceStats {
-    /// Elastic energy stored in all contacts, J.
+    /// Elastic energy stored in all contacts, J (zero after a pass that
+    /// did not ask for it, [`StepContext::energy`]: the steps inside a run
+    /// whose end is left to the next step; after any public call the
+    /// last pass has it).
     pub stored_energy: f64,
     /// Touching grain–grain pairs.
     pub grain_contacts: usize,
@@ -329,7 +332,9 @@ fn evaluate_rows(
     geometry.set_len(local.len());
     let (normal_history, tangential_history) = lanes.split_at_mut(wn.min(w));
     let forces = model.evaluate(geometry, normal_history, tangential_history, ctx, &mut scratch.contact);
-    stats.energy += forces.stored_energy();
+    if ctx.energy {
+        stats.energy += forces.stored_energy();
+    }
     stats.active += local.len();
     let lanes = &scratch.history[..w];
     for (a, &r) in rows_of.iter().enumerate() {

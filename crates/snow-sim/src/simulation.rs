@@ -432,7 +432,7 @@ impl Simulation {
     }
 
     pub(crate) fn compute_forces(&mut self) {
-        self.compute_forces_and_end(StepEnd::Later);
+        self.compute_forces_and_end(StepEnd::Later, true);
     }
 
     /// Computes all forces. With an `end` other than [`StepEnd::Later`]
@@ -441,11 +441,15 @@ impl Simulation {
     /// step, [`Integrator::per_grain`]), each partition's grains are then
     /// brought to the end of the step (and on) within the pass; the result
     /// holds what that found, one entry per partition in store order.
-    fn compute_forces_and_end(&mut self, end: StepEnd) -> Vec<PartitionEnd> {
+    /// The contacts' stored energy is reported if `energy` (else
+    /// [`ForceStats::stored_energy`] of the pass is zero: a step whose
+    /// end is left to the next one cannot be read).
+    fn compute_forces_and_end(&mut self, end: StepEnd, energy: bool) -> Vec<PartitionEnd> {
         self.wall_force.iter_mut().for_each(|f| *f = DVec3::ZERO);
-        let ctx = StepContext::new(self.dt, self.time)
+        let mut ctx = StepContext::new(self.dt, self.time)
             .in_environment(self.environment)
             .at_physical_time(self.physical_time);
+        ctx.energy = energy;
         let grid = &self.grid;
         let checks = self.grain_checks();
         let scheme = self.integrator.per_grain();
@@ -586,7 +590,9 @@ impl Simulation {
     /// scheme has a per-grain step ([`Integrator::per_grain`]), both are
     /// done within the force pass instead, range by range as the forces are
     /// complete, with the check whether a grain has moved far enough for a
-    /// rebuild; the result is the same bits.
+    /// rebuild; the result is the same bits. Such a scene ends a step that
+    /// is not deferred within the force pass too, with the checks of each
+    /// grain if the monitor checks the step ([`StepEnd::Close`]).
     fn step_inner(&mut self, defer: bool) -> Result<(), RunError> {
         // a step whose first half is done has the length it was begun with
         let dt = match self.pending {
@@ -640,7 +646,7 @@ impl Simulation {
             } else {
                 StepEnd::Close { dt, check: monitored }
             };
-            let ends = self.compute_forces_and_end(end);
+            let ends = self.compute_forces_and_end(end, !defer);
             if defer {
                 self.pending = Pending::Predicted {
                     dt,
@@ -654,7 +660,7 @@ impl Simulation {
                 );
             }
         } else {
-            self.compute_forces();
+            self.compute_forces_and_end(StepEnd::Later, !defer);
             self.bond_lifecycle();
             if let Some(d) = &self.damping {
                 d.apply(&mut self.particles);
@@ -698,9 +704,9 @@ impl Simulation {
         }
     }
 
-    /// The error for what the checks of the grains `found`, with the
-    /// contact overlaps of the last force pass: first an unstable grain,
-    /// then too deep an overlap, then a grain outside the domain.
+    /// The error, if any, given what the checks of each grain `found` and
+    /// the contact overlaps of the last force pass: first an unstable
+    /// grain, then too deep an overlap, then a grain outside the domain.
     fn verdict(&self, found: GrainCheck) -> Result<(), RunError> {
         let checks = self.grain_checks();
         let tag = |i: usize| self.particles.tag().get(i).map_or(0, |t| t.0);

@@ -107,16 +107,20 @@ impl NormalLaw for Hertz {
         )
     }
 
-    fn force_batch(&self, g: &GeometryBatch, _h: &mut [Lanes], _ctx: &StepContext, out: &mut NormalBatch) {
-        for k in 0..g.len() {
-            let f = self.kernel(
-                g.overlap[k],
-                g.approach_velocity[k],
-                g.effective_radius[k],
-                g.effective_mass[k],
-                g.material_pair[k],
-            );
-            out.set(k, &f);
-        }
+    fn force_batch(&self, g: &GeometryBatch, _h: &mut [Lanes], ctx: &StepContext, out: &mut NormalBatch) {
+        out.fill(
+            g.len(),
+            ctx.energy,
+            #[inline(always)]
+            |k| {
+                self.kernel(
+                    g.overlap[k],
+                    g.approach_velocity[k],
+                    g.effective_radius[k],
+                    g.effective_mass[k],
+                    g.material_pair[k],
+                )
+            },
+        );
     }
 }

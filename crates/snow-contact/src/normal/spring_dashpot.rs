@@ -112,12 +112,12 @@ impl NormalLaw for LinearSpringDashpot {
         self.kernel(g.overlap, g.approach_velocity, g.effective_mass)
     }
 
-    fn force_batch(&self, g: &GeometryBatch, _h: &mut [Lanes], _ctx: &StepContext, out: &mut NormalBatch) {
-        for k in 0..g.len() {
-            out.set(
-                k,
-                &self.kernel(g.overlap[k], g.approach_velocity[k], g.effective_mass[k]),
-            );
-        }
+    fn force_batch(&self, g: &GeometryBatch, _h: &mut [Lanes], ctx: &StepContext, out: &mut NormalBatch) {
+        out.fill(
+            g.len(),
+            ctx.energy,
+            #[inline(always)]
+            |k| self.kernel(g.overlap[k], g.approach_velocity[k], g.effective_mass[k]),
+        );
     }
 }

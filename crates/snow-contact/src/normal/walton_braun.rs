@@ -150,13 +150,19 @@ impl NormalLaw for WaltonBraun {
         f
     }
 
-    fn force_batch(&self, g: &GeometryBatch, history: &mut [Lanes], _ctx: &StepContext, out: &mut NormalBatch) {
+    fn force_batch(&self, g: &GeometryBatch, history: &mut [Lanes], ctx: &StepContext, out: &mut NormalBatch) {
         let n = g.len();
-        for (k, (m, &overlap)) in history[0][..n].iter_mut().zip(&g.overlap[..n]).enumerate() {
-            let (f, max_overlap) = self.kernel(overlap, *m);
-            *m = max_overlap;
-            out.set(k, &f);
-        }
+        let (maxima, overlap) = (&mut history[0][..n], &g.overlap[..n]);
+        out.fill(
+            n,
+            ctx.energy,
+            #[inline(always)]
+            |k| {
+                let (f, max_overlap) = self.kernel(overlap[k], maxima[k]);
+                maxima[k] = max_overlap;
+                f
+            },
+        );
     }
 }
 

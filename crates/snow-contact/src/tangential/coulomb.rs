@@ -81,21 +81,31 @@ impl CoulombSpring {
         g: &GeometryBatch,
         n: &NormalBatch,
         h: &mut [Lanes],
-        dt: f64,
+        ctx: &StepContext,
         out: &mut TangentialBatch,
         mu: impl Fn(usize) -> f64,
     ) {
-        spring_batch(g, h, out, |k, spring| {
-            let limit = mu(k) * n.force[k];
-            self.kernel(
-                g.normal_of(k),
-                g.tangential_velocity_of(k),
-                g.effective_mass[k],
-                limit,
-                spring,
-                dt,
-            )
-        });
+        let dt = ctx.dt;
+        // inlined into both loops of `spring_batch` by force: left to
+        // itself the compiler calls it per contact
+        spring_batch(
+            g,
+            h,
+            ctx.energy,
+            out,
+            #[inline(always)]
+            |k, spring| {
+                let limit = mu(k) * n.force[k];
+                self.kernel(
+                    g.normal_of(k),
+                    g.tangential_velocity_of(k),
+                    g.effective_mass[k],
+                    limit,
+                    spring,
+                    dt,
+                )
+            },
+        );
     }
 }
 
@@ -143,8 +153,8 @@ impl TangentialLaw for CoulombSpring {
         // one friction coefficient for all pairs: no lookup per contact
         let table = self.pair_mu.as_slice();
         match self.mu.or(if table.len() == 1 { Some(table[0]) } else { None }) {
-            Some(mu) => self.run_batch(g, n, h, ctx.dt, out, |_| mu),
-            None => self.run_batch(g, n, h, ctx.dt, out, |k| table[g.material_pair[k] as usize]),
+            Some(mu) => self.run_batch(g, n, h, ctx, out, |_| mu),
+            None => self.run_batch(g, n, h, ctx, out, |k| table[g.material_pair[k] as usize]),
         }
     }
 }

@@ -125,18 +125,25 @@ impl TangentialLaw for Mindlin {
         ctx: &StepContext,
         out: &mut TangentialBatch,
     ) {
-        spring_batch(g, h, out, |k, spring| {
-            self.kernel(
-                g.normal_of(k),
-                g.tangential_velocity_of(k),
-                g.overlap[k],
-                g.effective_radius[k],
-                g.effective_mass[k],
-                g.material_pair[k],
-                n.force[k],
-                spring,
-                ctx.dt,
-            )
-        });
+        spring_batch(
+            g,
+            h,
+            ctx.energy,
+            out,
+            #[inline(always)]
+            |k, spring| {
+                self.kernel(
+                    g.normal_of(k),
+                    g.tangential_velocity_of(k),
+                    g.overlap[k],
+                    g.effective_radius[k],
+                    g.effective_mass[k],
+                    g.material_pair[k],
+                    n.force[k],
+                    spring,
+                    ctx.dt,
+                )
+            },
+        );
     }
 }

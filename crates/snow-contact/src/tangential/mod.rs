@@ -89,20 +89,30 @@ pub(crate) fn spring_with_coulomb_limit(
 
 /// The batch loop of a law whose history is one stored spring (x, y, z):
 /// `step(k, spring)` gives contact k's step from its stored spring; the new
-/// spring is written back and the force into `out`.
+/// spring is written back and the force into `out`, with its energy only
+/// if `energy` ([`snow_core::StepContext::energy`]).
 #[inline(always)]
 pub(crate) fn spring_batch(
     g: &GeometryBatch,
     history: &mut [Lanes],
+    energy: bool,
     out: &mut TangentialBatch,
     step: impl Fn(usize, DVec3) -> SpringStep,
 ) {
     let [hx, hy, hz] = history else {
         return;
     };
-    for k in 0..g.len() {
-        let s = step(k, DVec3::new(hx[k], hy[k], hz[k]));
-        (hx[k], hy[k], hz[k]) = (s.spring.x, s.spring.y, s.spring.z);
-        out.set(k, &s.force);
+    if energy {
+        for k in 0..g.len() {
+            let s = step(k, DVec3::new(hx[k], hy[k], hz[k]));
+            (hx[k], hy[k], hz[k]) = (s.spring.x, s.spring.y, s.spring.z);
+            out.set(k, &s.force);
+        }
+    } else {
+        for k in 0..g.len() {
+            let s = step(k, DVec3::new(hx[k], hy[k], hz[k]));
+            (hx[k], hy[k], hz[k]) = (s.spring.x, s.spring.y, s.spring.z);
+            out.set_without_energy(k, &s.force);
+        }
     }
 }
