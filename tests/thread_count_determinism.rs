@@ -16,6 +16,30 @@ fn run(threads: usize, bonded: bool, aging: bool) -> Outcome {
     run_with(threads, false, bonded, aging, false, Box::new(VelocityVerlet::new()))
 }
 
+/// Grain radius of the scenes, m.
+const R: f64 = 0.5e-3;
+
+/// 9,000 ice grains of radius [`R`] on a jittered lattice in a 30 mm square
+/// column, with random velocities (seed `seed`) of up to 0.5 m/s per
+/// component, and Walton–Braun contact with Coulomb friction: more grains
+/// than one partition holds, so the parallel path is used.
+fn granular_scene(seed: u64) -> (Particles, MaterialTable, ContactModel) {
+    let materials = MaterialTable::single(Material::ICE).expect("valid");
+    let mut grains = Particles::new();
+    let mut rng = SplitMix64::new(seed);
+    for x in jittered_lattice(DVec3::ZERO, DVec3::new(0.03, 0.03, 1.0), R, 2.05 * R, 0.02 * R, 9000, 5) {
+        let v = DVec3::new(rng.next_f64() - 0.5, rng.next_f64() - 0.5, rng.next_f64() - 0.5);
+        grains
+            .add(ParticleSpec::new(x, R).with_velocity(v), &materials)
+            .expect("valid");
+    }
+    let model = ContactModel::new(
+        Box::new(WaltonBraun::from_restitution(1.0e5, 0.5).expect("valid")),
+        Box::new(CoulombSpring::new(2.0 / 7.0 * 1.0e5).expect("valid")),
+    );
+    (grains, materials, model)
+}
+
 /// Velocity Verlet as a user's scheme would be written with the provided
 /// methods only: no per-grain step, so `run` has to integrate it through
 /// `predict`, `correct` and the provided `correct_and_predict`.
@@ -54,21 +78,7 @@ fn run_with(
     stepwise: bool,
     scheme: Box<dyn Integrator>,
 ) -> Outcome {
-    let r = 0.5e-3;
-    let materials = MaterialTable::single(Material::ICE).expect("valid");
-    let mut grains = Particles::new();
-    let mut rng = SplitMix64::new(11);
-    // more grains than one partition holds, so the parallel path is used
-    for x in jittered_lattice(DVec3::ZERO, DVec3::new(0.03, 0.03, 1.0), r, 2.05 * r, 0.02 * r, 9000, 5) {
-        let v = DVec3::new(rng.next_f64() - 0.5, rng.next_f64() - 0.5, rng.next_f64() - 0.5);
-        grains
-            .add(ParticleSpec::new(x, r).with_velocity(v), &materials)
-            .expect("valid");
-    }
-    let model = ContactModel::new(
-        Box::new(WaltonBraun::from_restitution(1.0e5, 0.5).expect("valid")),
-        Box::new(CoulombSpring::new(2.0 / 7.0 * 1.0e5).expect("valid")),
-    );
+    let (grains, materials, model) = granular_scene(11);
     let mut builder = SimulationBuilder::new(grains, materials, model).integrator(scheme);
     if bonded {
         // k_n ≈ 1e5 N/m necks of half the grain radius, weak enough to break
@@ -217,31 +227,18 @@ fn a_scheme_without_a_per_grain_step_is_integrated_with_the_same_bits() {
 /// error and the state it leaves, by tag (positions, velocities).
 type Stopped = (String, Vec<[u64; 6]>);
 
-/// The granular scene of [`run_with`], without walls but in a domain, run
+/// The granular scene ([`granular_scene`]), without walls but in a domain, run
 /// for 5 steps; then `disturb` sets velocities (given the time step), and
 /// the run goes on until the checks stop it, on `threads` threads with
 /// `scheme`.
 fn stopped_run(threads: usize, scheme: Box<dyn Integrator>, disturb: &dyn Fn(&mut Particles, f64)) -> Stopped {
-    let r = 0.5e-3;
-    let materials = MaterialTable::single(Material::ICE).expect("valid");
-    let mut grains = Particles::new();
-    let mut rng = SplitMix64::new(5);
-    for x in jittered_lattice(DVec3::ZERO, DVec3::new(0.03, 0.03, 1.0), r, 2.05 * r, 0.02 * r, 9000, 5) {
-        let v = DVec3::new(rng.next_f64() - 0.5, rng.next_f64() - 0.5, rng.next_f64() - 0.5);
-        grains
-            .add(ParticleSpec::new(x, r).with_velocity(v), &materials)
-            .expect("valid");
-    }
+    let (grains, materials, model) = granular_scene(5);
     let right = grains.position.iter().map(|x| x.x).fold(f64::MIN, f64::max);
-    let model = ContactModel::new(
-        Box::new(WaltonBraun::from_restitution(1.0e5, 0.5).expect("valid")),
-        Box::new(CoulombSpring::new(2.0 / 7.0 * 1.0e5).expect("valid")),
-    );
     let mut sim = SimulationBuilder::new(grains, materials, model)
         .integrator(scheme)
         // a wide skin: no rebuild (which checks the grains too) until the monitored step
-        .skin(4.0 * r)
-        .domain(Domain::new(DVec3::splat(-0.001), DVec3::new(right + 0.05 * r, 0.031, 0.05)).expect("valid"))
+        .skin(4.0 * R)
+        .domain(Domain::new(DVec3::splat(-0.001), DVec3::new(right + 0.05 * R, 0.031, 0.05)).expect("valid"))
         .threads(threads)
         .build()
         .expect("valid");
@@ -263,7 +260,7 @@ fn stopped_run(threads: usize, scheme: Box<dyn Integrator>, disturb: &dyn Fn(&mu
 
 #[test]
 fn the_checks_within_the_force_pass_stop_a_run_as_the_checks_after_it_do() {
-    let r = 0.5e-3;
+    let r = R;
     // a few grains fast enough for the stability monitor
     let too_fast = |p: &mut Particles, dt: f64| {
         for i in (0..p.len()).filter(|i| i % 1500 == 700) {
