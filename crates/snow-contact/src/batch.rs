@@ -211,11 +211,16 @@ impl NormalBatch {
             }
         } else {
             for k in 0..n {
-                let f = law(k);
-                self.force[k] = f.force;
-                self.stiffness[k] = f.stiffness;
+                self.set_without_energy(k, &law(k));
             }
         }
+    }
+
+    /// Sets the result of contact `k` but its energy.
+    #[inline(always)]
+    pub fn set_without_energy(&mut self, k: usize, f: &NormalForce) {
+        self.force[k] = f.force;
+        self.stiffness[k] = f.stiffness;
     }
 }
 

@@ -432,11 +432,10 @@ impl Simulation {
     }
 
     pub(crate) fn compute_forces(&mut self) {
-        self.compute_forces_and_end(StepEnd::Later, true);
+        self.compute_forces_and_end(None, true);
     }
 
-    /// Computes all forces. With an `end` other than [`StepEnd::Later`]
-    /// (only for a scene without bonds, point loads or damping, whose
+    /// Computes all forces. With an `end` (only for a scene without bonds, point loads or damping, whose
     /// forces the contact pass completes, and a scheme with a per-grain
     /// step, [`Integrator::per_grain`]), each partition's grains are then
     /// brought to the end of the step (and on) within the pass; the result
@@ -444,7 +443,7 @@ impl Simulation {
     /// The contacts' stored energy is reported if `energy` (else
     /// [`ForceStats::stored_energy`] of the pass is zero: a step whose
     /// end is left to the next one cannot be read).
-    fn compute_forces_and_end(&mut self, end: StepEnd, energy: bool) -> Vec<PartitionEnd> {
+    fn compute_forces_and_end(&mut self, end: Option<StepEnd>, energy: bool) -> Vec<PartitionEnd> {
         self.wall_force.iter_mut().for_each(|f| *f = DVec3::ZERO);
         let mut ctx = StepContext::new(self.dt, self.time)
             .in_environment(self.environment)
@@ -453,9 +452,8 @@ impl Simulation {
         let grid = &self.grid;
         let checks = self.grain_checks();
         let scheme = self.integrator.per_grain();
-        let finish = scheme.filter(|_| end != StepEnd::Later).map(|scheme| {
+        let finish = end.zip(scheme).map(|(end, scheme)| {
             move |mut grains: KinematicsMut<'_>, first: usize| match end {
-                StepEnd::Later => PartitionEnd::default(),
                 StepEnd::Close { dt, check } => {
                     scheme.correct_range(grains.reborrow(), dt);
                     PartitionEnd {
@@ -646,7 +644,7 @@ impl Simulation {
             } else {
                 StepEnd::Close { dt, check: monitored }
             };
-            let ends = self.compute_forces_and_end(end, !defer);
+            let ends = self.compute_forces_and_end(Some(end), !defer);
             if defer {
                 self.pending = Pending::Predicted {
                     dt,
@@ -660,7 +658,7 @@ impl Simulation {
                 );
             }
         } else {
-            self.compute_forces_and_end(StepEnd::Later, !defer);
+            self.compute_forces_and_end(None, !defer);
             self.bond_lifecycle();
             if let Some(d) = &self.damping {
                 d.apply(&mut self.particles);
@@ -740,11 +738,10 @@ impl Simulation {
 }
 
 /// What the force pass does with each partition's grains once their
-/// forces are complete.
+/// forces are complete (nothing, `None`, where the step is ended after
+/// the pass).
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum StepEnd {
-    /// Nothing: the step is ended after the pass.
-    Later,
     /// The closing kick of the step of `dt` (s); with `check`, then the
     /// checks of each grain ([`GrainChecks`]).
     Close { dt: f64, check: bool },
