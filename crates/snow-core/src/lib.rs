@@ -13,6 +13,7 @@ pub mod material;
 pub mod pair;
 pub mod particles;
 pub mod rotation;
+pub mod tasks;
 pub mod wall;
 
 pub use environment::Environment;

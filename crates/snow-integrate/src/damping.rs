@@ -1,6 +1,7 @@
 //! Local (non-viscous) damping for quasi-static runs.
 
 use snow_core::error::{check_non_negative, ParamError};
+use snow_core::tasks::map_tasks;
 use snow_core::{MotionKind, Particles};
 
 /// Cundall's local non-viscous damping: each force and torque component is
@@ -47,33 +48,14 @@ impl LocalDamping {
             let s = glam::DVec3::select(v.cmpeq(glam::DVec3::ZERO), glam::DVec3::ZERO, s);
             *f -= a * f.abs() * s;
         };
-        let (velocity, angular_velocity, motion) = (&*k.velocity, &*k.angular_velocity, k.motion);
-        let run = |force: &mut [glam::DVec3], torque: &mut [glam::DVec3], base: usize| {
-            let r = base..base + force.len();
-            let states = velocity[r.clone()]
-                .iter()
-                .zip(&angular_velocity[r.clone()])
-                .zip(&motion[r]);
-            for ((f, t), ((v, w), m)) in force.iter_mut().zip(torque.iter_mut()).zip(states) {
+        map_tasks(k, |_, task| {
+            let states = task.velocity.iter().zip(task.angular_velocity.iter()).zip(task.motion);
+            for ((f, t), ((v, w), m)) in task.force.iter_mut().zip(task.torque.iter_mut()).zip(states) {
                 if *m == MotionKind::Free {
                     damp(f, *v);
                     damp(t, *w);
                 }
             }
-        };
-        #[cfg(feature = "parallel")]
-        {
-            use rayon::prelude::*;
-            const GRAINS_PER_TASK: usize = 4096;
-            if rayon::current_num_threads() > 1 && k.force.len() > GRAINS_PER_TASK {
-                k.force
-                    .par_chunks_mut(GRAINS_PER_TASK)
-                    .zip(k.torque.par_chunks_mut(GRAINS_PER_TASK))
-                    .enumerate()
-                    .for_each(|(n, (f, t))| run(f, t, n * GRAINS_PER_TASK));
-                return;
-            }
-        }
-        run(k.force, k.torque, 0);
+        });
     }
 }

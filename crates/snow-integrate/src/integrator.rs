@@ -3,6 +3,7 @@
 use std::fmt::Debug;
 
 use glam::{DQuat, DVec3};
+use snow_core::tasks::map_tasks;
 use snow_core::{KinematicsMut, MotionKind, Particles};
 
 use crate::rotation::rotate;
@@ -69,37 +70,19 @@ struct Grain<'a> {
     q: &'a mut DQuat,
 }
 
-/// Grains per parallel task.
-#[cfg(feature = "parallel")]
-const GRAINS_PER_TASK: usize = 2048;
-
 /// What a scheme does to one grain, given its force, torque, inverse mass,
 /// inverse moment of inertia and motion kind.
 trait GrainUpdate: Fn(Grain<'_>, DVec3, DVec3, f64, f64, MotionKind) + Sync + Send {}
 impl<F: Fn(Grain<'_>, DVec3, DVec3, f64, f64, MotionKind) + Sync + Send> GrainUpdate for F {}
 
 /// Calls `f(grain, force, torque, inv_mass, inv_inertia, motion)` for every
-/// grain; in parallel when the current rayon pool has more than one thread
-/// (and the `parallel` feature is on). Each grain is independent, so the
-/// result does not depend on the thread count.
+/// grain, in the tasks of [`snow_core::tasks::map_tasks`] (in parallel when
+/// the current rayon pool has more than one thread and the `parallel`
+/// feature is on). Each grain is independent, so the result does not
+/// depend on the thread count.
 #[inline]
 fn each_grain(k: KinematicsMut<'_>, f: impl GrainUpdate) {
-    #[cfg(feature = "parallel")]
-    {
-        use rayon::prelude::*;
-        if rayon::current_num_threads() > 1 && k.len() > GRAINS_PER_TASK {
-            let mut tasks = Vec::with_capacity(k.len().div_ceil(GRAINS_PER_TASK));
-            let mut rest = k;
-            while !rest.is_empty() {
-                let (task, tail) = rest.split_at(GRAINS_PER_TASK);
-                tasks.push(task);
-                rest = tail;
-            }
-            tasks.into_par_iter().for_each(|task| each_grain_here(task, &f));
-            return;
-        }
-    }
-    each_grain_here(k, &f);
+    map_tasks(k, |_, task| each_grain_here(task, &f));
 }
 
 /// [`each_grain`] on this thread, in store order.

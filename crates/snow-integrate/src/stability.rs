@@ -2,6 +2,7 @@
 
 use glam::DVec3;
 use snow_core::error::check_positive;
+use snow_core::tasks::map_ranges;
 use snow_core::{KinematicsMut, MotionKind, ParamError, Particles};
 use thiserror::Error;
 
@@ -69,24 +70,8 @@ impl StabilityMonitor {
             self.first_problem(all.range(grains), dt, stable_dt)
                 .map(|problem| problem.offset(start))
         };
-        let report = |found: Option<GrainProblem>| {
-            found.map_or(Ok(()), |problem| Err(problem.error(step, p.tag()[problem.grain].0, dt)))
-        };
-        let n = p.len();
-        #[cfg(feature = "parallel")]
-        {
-            use rayon::prelude::*;
-            /// Grains per parallel task.
-            const GRAINS_PER_TASK: usize = 4096;
-            if rayon::current_num_threads() > 1 && n > GRAINS_PER_TASK {
-                return report(
-                    (0..n.div_ceil(GRAINS_PER_TASK))
-                        .into_par_iter()
-                        .find_map_first(|c| first_in(c * GRAINS_PER_TASK..((c + 1) * GRAINS_PER_TASK).min(n))),
-                );
-            }
-        }
-        report(first_in(0..n))
+        let found = map_ranges(p.len(), first_in).into_iter().flatten().next();
+        found.map_or(Ok(()), |problem| Err(problem.error(step, p.tag()[problem.grain].0, dt)))
     }
 
     /// The problem of the first unstable free grain of `grains` after a

@@ -3,6 +3,7 @@
 use glam::DVec3;
 use snow_bond::{BondModel, BondStore, BondStress, ContactState, RuptureEvent};
 use snow_contact::ContactModel;
+use snow_core::tasks::{map_ranges, map_tasks};
 use snow_core::{
     Domain, Environment, KinematicsMut, MaterialTable, MergeReport, MotionKind, NeighbourGrid, PairKey, PairStore,
     ParamError, ParticleTag, Particles, StepContext, Wall,
@@ -412,21 +413,21 @@ impl Simulation {
                 None => self.integrator.predict(&mut self.particles, dt),
             }
             let x = &self.particles.position;
-            return in_store_order(x.len(), |range| {
+            return map_ranges(x.len(), |range| {
                 self.grid.largest_squared_displacement(&x[range.clone()], range.start)
             })
             .into_iter()
             .fold(0.0, f64::max);
         };
         let grid = &self.grid;
-        let open = |mut grains: KinematicsMut<'_>, first: usize| {
+        let open = |first: usize, mut grains: KinematicsMut<'_>| {
             match ending {
                 Some(ending) => scheme.correct_and_predict_range(grains.reborrow(), ending, dt),
                 None => scheme.predict_range(grains.reborrow(), dt),
             }
             grid.largest_squared_displacement(grains.position, first)
         };
-        each_range(self.particles.kinematics_mut(), open)
+        map_tasks(self.particles.kinematics_mut(), open)
             .into_iter()
             .fold(0.0, f64::max)
     }
@@ -686,7 +687,7 @@ impl Simulation {
     pub fn check_stability(&self) -> Result<(), RunError> {
         let checks = self.grain_checks();
         let grains = GrainMotion::of(&self.particles);
-        let found = in_store_order(self.particles.len(), |range| {
+        let found = map_ranges(self.particles.len(), |range| {
             checks.first_problems(grains.range(range.clone()), range.start)
         });
         self.verdict(found.into_iter().fold(GrainCheck::default(), GrainCheck::then))
@@ -803,53 +804,5 @@ impl GrainCheck {
             unstable: self.unstable.or(later.unstable),
             outside: self.outside.or(later.outside),
         }
-    }
-}
-
-/// Fewest grains per task of a pass over the grains outside the force pass.
-const MIN_GRAINS_PER_TASK: usize = 1024;
-
-/// Tasks per thread of such a pass: a few, so that the threads share the
-/// grains about evenly.
-const TASKS_PER_THREAD: usize = 4;
-
-/// Grains per task of a pass over `n` grains on the current rayon pool.
-fn grains_per_task(n: usize) -> usize {
-    n.div_ceil(TASKS_PER_THREAD * rayon::current_num_threads())
-        .max(MIN_GRAINS_PER_TASK)
-}
-
-/// `f` of each range of [`grains_per_task`] of the `n` grains, in parallel
-/// when the current rayon pool has more than one thread; the answers in
-/// store order.
-fn in_store_order<T: Send>(n: usize, f: impl Fn(std::ops::Range<usize>) -> T + Sync) -> Vec<T> {
-    let per_task = grains_per_task(n);
-    let range = |c: usize| c * per_task..((c + 1) * per_task).min(n);
-    let tasks = n.div_ceil(per_task);
-    if rayon::current_num_threads() > 1 && tasks > 1 {
-        use rayon::prelude::*;
-        (0..tasks).into_par_iter().map(|c| f(range(c))).collect()
-    } else {
-        vec![f(0..n)]
-    }
-}
-
-/// `f` of each range of [`grains_per_task`] of the grains and the store
-/// index of its first, in parallel when the current rayon pool has more
-/// than one thread; the answers in store order.
-fn each_range<T: Send>(grains: KinematicsMut<'_>, f: impl Fn(KinematicsMut<'_>, usize) -> T + Sync) -> Vec<T> {
-    let per_task = grains_per_task(grains.len());
-    if rayon::current_num_threads() > 1 && grains.len() > per_task {
-        use rayon::prelude::*;
-        let mut tasks = Vec::with_capacity(grains.len().div_ceil(per_task));
-        let mut rest = grains;
-        while !rest.is_empty() {
-            let (task, tail) = rest.split_at(per_task);
-            tasks.push((tasks.len() * per_task, task));
-            rest = tail;
-        }
-        tasks.into_par_iter().map(|(first, task)| f(task, first)).collect()
-    } else {
-        vec![f(grains, 0)]
     }
 }
