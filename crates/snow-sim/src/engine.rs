@@ -512,9 +512,13 @@ struct NearPair {
 const NEAR_MARGIN: f64 = 1.0e-6;
 
 /// Smallest gap bound of the near lists after a rebuild, a fraction of
-/// the skin. On the granular benchmark scene (skin 1e-4 m) it keeps 56,000
-/// of the 81,000 candidates for the first 1,900 steps or so.
-const FIRST_NEAR_GAP: f64 = 1.0 / 32.0;
+/// the skin. On the granular benchmark scene (skin 1e-4 m, 81,000
+/// candidates) the first lists hold 48,200 pairs for about 150 steps; as
+/// the grains creep the lists are made anew with bounds twice as large
+/// each time, 50,100 pairs at step 200, 55,200 at step 1,000. With 1/32
+/// they held 57,400 pairs for 1,900 steps: 1.6 % more instructions per
+/// step over the first 1,000 (cachegrind).
+const FIRST_NEAR_GAP: f64 = 1.0 / 512.0;
 
 /// The gap bound (m) of near lists that stay valid until grains have moved
 /// twice as far as `need` (m) requires: candidates of a smaller gap at the
@@ -1348,13 +1352,16 @@ mod tests {
             let mut every = particles.clone();
             let dt = 1.0e-6;
             let ctx = StepContext::new(dt, 0.0);
-            let mut fewer = false;
+            let (mut fewer, mut apart) = (false, false);
             for step in 0..80 {
                 let moved = grid.largest_squared_displacement(&particles.position, 0);
                 if step == 0 || grid.beyond_half_skin(moved) {
                     grid.build(&particles.position, particles.radius());
                     near.rebuild(&particles, &grid, &[], &materials, |_| false);
                     all.rebuild(&every, &grid, &[], &materials, |_| false);
+                    // a pair beyond the first bound of the near lists is
+                    // left out of the pass right after the rebuild
+                    apart |= near.gap.iter().any(|&g| g >= super::FIRST_NEAR_GAP * skin);
                 }
                 let d = grid.largest_squared_displacement(&particles.position, 0).sqrt();
                 let (a, _) = near.compute(&model, &ctx, &mut particles, DVec3::ZERO, &[], &mut [], d, NO_FINISH);
@@ -1371,18 +1378,18 @@ mod tests {
                     }
                 }
             }
-            // slow grains leave pairs out (a check that the test tests)
-            prop_assert!(fewer || speed > 0.01 || near.pairs().len() < 2);
+            // pairs apart were left out (a check that the test tests)
+            prop_assert_eq!(fewer, apart);
         }
     }
 
     #[test]
     fn the_pairs_far_apart_at_the_rebuild_are_tested_only_once_grains_move() {
-        // a row of grains with gaps, in turn: an overlap, a hundredth of the
-        // skin, half the skin
+        // a row of grains with gaps, in turn: an overlap, a thousandth of
+        // the skin (below the first bound of the near lists), half the skin
         let materials = MaterialTable::single(Material::ICE).expect("valid");
         let (r, skin) = (0.5e-3, 1.0e-4);
-        let gaps = [-1.0e-6, 0.01 * skin, 0.5 * skin];
+        let gaps = [-1.0e-6, 0.001 * skin, 0.5 * skin];
         let mut particles = Particles::new();
         let mut x = 0.0;
         for g in 0..30 {
