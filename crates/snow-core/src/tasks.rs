@@ -1,12 +1,12 @@
 //! How a pass over the grains is cut into parallel tasks.
 //!
 //! Every pass that treats each grain alone (the integrator's half steps,
-//! the stability monitor, the domain check) cuts the store into the same
-//! contiguous ranges: a few per thread, so that the threads share the
-//! grains about evenly, and none so short that handing it out costs more
-//! than its work. The ranges are in store order, so a pass that keeps the
-//! first answer of the first range that has one gives the answer of a
-//! pass over the whole store, whatever the thread count.
+//! local damping, the stability monitor, the domain check) cuts the store
+//! into the same contiguous ranges: a few per thread, so that the threads
+//! share the grains about evenly, and none so short that handing it out
+//! costs more than its work. The ranges are in store order, so a pass that
+//! keeps the first answer of the first range that has one gives the answer
+//! of a pass over the whole store, whatever the thread count.
 //!
 //! [`map_tasks`] and [`map_ranges`] run such a pass: on the current rayon
 //! pool when it has more than one thread and the `parallel` feature is on,
