@@ -257,6 +257,21 @@ impl TangentialBatch {
         }
     }
 
+    /// Sets the results of contacts `0..n` to `law(k)`, and their
+    /// energies only if `energy` (as [`NormalBatch::fill`]).
+    #[inline(always)]
+    pub fn fill(&mut self, n: usize, energy: bool, mut law: impl FnMut(usize) -> TangentialForce) {
+        if energy {
+            for k in 0..n {
+                self.set(k, &law(k));
+            }
+        } else {
+            for k in 0..n {
+                self.set_without_energy(k, &law(k));
+            }
+        }
+    }
+
     /// Sets the result of contact `k` but its energy (see
     /// [`NormalBatch::fill`]).
     #[inline(always)]

@@ -102,17 +102,14 @@ pub(crate) fn spring_batch(
     let [hx, hy, hz] = history else {
         return;
     };
-    if energy {
-        for k in 0..g.len() {
+    out.fill(
+        g.len(),
+        energy,
+        #[inline(always)]
+        |k| {
             let s = step(k, DVec3::new(hx[k], hy[k], hz[k]));
             (hx[k], hy[k], hz[k]) = (s.spring.x, s.spring.y, s.spring.z);
-            out.set(k, &s.force);
-        }
-    } else {
-        for k in 0..g.len() {
-            let s = step(k, DVec3::new(hx[k], hy[k], hz[k]));
-            (hx[k], hy[k], hz[k]) = (s.spring.x, s.spring.y, s.spring.z);
-            out.set_without_energy(k, &s.force);
-        }
-    }
+            s.force
+        },
+    );
 }
