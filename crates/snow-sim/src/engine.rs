@@ -1035,6 +1035,11 @@ impl ContactEngine {
             |(part, f, t, history, wall_rows): (&mut Partition, &mut [DVec3], &mut [DVec3], &mut [f64], PairRows)| {
                 let bodies = bodies.here();
                 let g0 = part.grains.start;
+                // a grain of another partition is almost always one of the
+                // next partition's, g0 + f.len()..ends[next]: one comparison
+                // instead of a search
+                let next = owner_of(g0) + 1;
+                let reach = ends.get(next).map_or(0, |&e| e - g0);
                 for ((f, t), m) in f.iter_mut().zip(t.iter_mut()).zip(&mass[part.grains.clone()]) {
                     *f = gravity * *m;
                     *t = DVec3::ZERO;
@@ -1107,7 +1112,8 @@ impl ContactEngine {
                                 *f += df;
                                 t[own] += dt;
                             } else {
-                                foreign[owner_of(g as usize)].push(Foreign {
+                                let owner = if own < reach { next } else { owner_of(g as usize) };
+                                foreign[owner].push(Foreign {
                                     grain: g,
                                     force: df,
                                     torque: dt,
