@@ -1036,9 +1036,10 @@ impl ContactEngine {
                 let bodies = bodies.here();
                 let g0 = part.grains.start;
                 // a grain of another partition is almost always one of the
-                // next partition's, g0 + f.len()..ends[next]: one comparison
-                // instead of a search
-                let next = owner_of(g0) + 1;
+                // next one's (the first partition after this one that owns
+                // grains), g0 + f.len()..ends[next]: one comparison instead
+                // of a search
+                let next = owner_of(part.grains.end);
                 let reach = ends.get(next).map_or(0, |&e| e - g0);
                 for ((f, t), m) in f.iter_mut().zip(t.iter_mut()).zip(&mass[part.grains.clone()]) {
                     *f = gravity * *m;
@@ -1286,7 +1287,7 @@ mod tests {
     use proptest::prelude::*;
     use snow_contact::normal::{Damping, LinearSpringDashpot};
     use snow_contact::tangential::CoulombSpring;
-    use snow_contact::{ContactModel, Frictionless};
+    use snow_contact::{Body, ContactGeometry, ContactModel, ContactScratch, Frictionless, GeometryBatch, BATCH};
     use snow_core::{Material, MaterialTable, NeighbourGrid, ParticleSpec, Particles, StepContext};
 
     use super::{balanced_bounds, ContactEngine, Finish, ForceStats};
@@ -1485,6 +1486,121 @@ mod tests {
                 "grain {g}: force {f} N, expected {expected} N"
             );
         }
+    }
+
+    #[test]
+    fn the_partitions_give_the_forces_of_a_sum_over_every_pair() {
+        // a jittered lattice of moving, spinning grains of several radii on
+        // a floor: four partitions, whose grains receive contributions from
+        // their neighbours' pairs
+        let materials = MaterialTable::single(Material::ICE).expect("valid");
+        let (nx, nz, spacing) = (22, 20, 1.0e-3);
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut uniform = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut particles = Particles::new();
+        for k in 0..nx * nx * nz {
+            let cell = DVec3::new((k % nx) as f64, (k / nx % nx) as f64, (k / (nx * nx)) as f64);
+            let mut jitter = || DVec3::new(uniform(), uniform(), uniform()) - 0.5;
+            let x = (cell + 0.5) * spacing + 0.04 * spacing * jitter();
+            let (v, w) = (0.05 * jitter(), 100.0 * jitter());
+            let r = spacing * (0.48 + 0.06 * uniform());
+            let spec = ParticleSpec::new(x, r).with_velocity(v).with_angular_velocity(w);
+            particles.add(spec, &materials).expect("valid");
+        }
+        let walls = [snow_core::Wall::new(DVec3::new(0.0, 0.0, 0.52 * spacing), DVec3::Z).expect("valid")];
+        let model = hooke_with_friction(&materials);
+        let mut grid = NeighbourGrid::new(0.1 * spacing).expect("valid");
+        grid.build(&particles.position, particles.radius());
+        let mut engine = ContactEngine::new(&model, false);
+        engine.rebuild(&particles, &grid, &walls, &materials, |_| false);
+        assert_eq!(engine.partitions.len(), 4);
+        let ctx = StepContext::new(1.0e-7, 0.0);
+        let mut expected = particles.clone();
+        let mut wall_force = [DVec3::ZERO];
+        let (stats, _) = engine.compute(
+            &model,
+            &ctx,
+            &mut particles,
+            DVec3::ZERO,
+            &walls,
+            &mut wall_force,
+            0.0,
+            NO_FINISH,
+        );
+
+        // the same laws, contact by contact over every pair, from no history
+        let body = |p: &Particles, i: usize| Body {
+            position: p.position[i],
+            velocity: p.velocity[i],
+            angular_velocity: p.angular_velocity[i],
+            radius: p.radius()[i],
+            inv_mass: p.inv_mass()[i],
+        };
+        let (mut geometry, mut scratch) = (GeometryBatch::new(), ContactScratch::default());
+        let mut lanes = vec![[0.0; BATCH]; model.normal_history_len() + model.tangential_history_len()];
+        let mut force_of = |g: &ContactGeometry| {
+            geometry.set(0, g);
+            geometry.set_len(1);
+            lanes.iter_mut().for_each(|l| l.fill(0.0));
+            let (normal, tangential) = lanes.split_at_mut(model.normal_history_len());
+            model
+                .evaluate(&geometry, normal, tangential, &ctx, &mut scratch)
+                .pair_force(0)
+        };
+        let k = expected.kinematics_mut();
+        k.force
+            .iter_mut()
+            .chain(k.torque.iter_mut())
+            .for_each(|f| *f = DVec3::ZERO);
+        let (mut contacts, mut wall_contacts, mut wall_total) = (0, 0, DVec3::ZERO);
+        let n = expected.len();
+        for i in 0..n {
+            for j in i + 1..n {
+                if let Some(g) = ContactGeometry::sphere_sphere(&body(&expected, i), &body(&expected, j), 0) {
+                    let f = force_of(&g);
+                    let k = expected.kinematics_mut();
+                    k.force[i] -= f.force;
+                    k.force[j] += f.force;
+                    k.torque[i] += f.torque_first;
+                    k.torque[j] += f.torque_second;
+                    contacts += 1;
+                }
+            }
+            if let Some(g) = ContactGeometry::sphere_wall(&body(&expected, i), &walls[0], 0) {
+                let f = force_of(&g);
+                let k = expected.kinematics_mut();
+                k.force[i] -= f.force;
+                k.torque[i] += f.torque_first;
+                wall_total += f.force;
+                wall_contacts += 1;
+            }
+        }
+        assert_eq!((stats.grain_contacts, stats.wall_contacts), (contacts, wall_contacts));
+        assert!(
+            contacts > 2 * n && wall_contacts > nx * nx / 2,
+            "{contacts} and {wall_contacts} contacts"
+        );
+        // sums in another order: equal to a few roundings of the largest force
+        let scale = expected.force.iter().map(|f| f.length()).fold(0.0, f64::max);
+        let torque_scale = expected.torque.iter().map(|t| t.length()).fold(0.0, f64::max);
+        assert!(scale > 0.0 && torque_scale > 0.0);
+        for g in 0..n {
+            let (df, dt) = (
+                (particles.force[g] - expected.force[g]).length(),
+                (particles.torque[g] - expected.torque[g]).length(),
+            );
+            assert!(df <= 1e-12 * scale, "grain {g}: force off by {df} N of {scale} N");
+            assert!(
+                dt <= 1e-12 * torque_scale,
+                "grain {g}: torque off by {dt} N m of {torque_scale} N m"
+            );
+        }
+        assert!((wall_force[0] - wall_total).length() <= 1e-12 * wall_total.length());
     }
 
     proptest! {
