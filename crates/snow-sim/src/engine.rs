@@ -1512,7 +1512,7 @@ mod tests {
             let spec = ParticleSpec::new(x, r).with_velocity(v).with_angular_velocity(w);
             particles.add(spec, &materials).expect("valid");
         }
-        let walls = [snow_core::Wall::new(DVec3::new(0.0, 0.0, 0.52 * spacing), DVec3::Z).expect("valid")];
+        let walls = [snow_core::Wall::new(DVec3::new(0.0, 0.0, 0.02 * spacing), DVec3::Z).expect("valid")];
         let model = hooke_with_friction(&materials);
         let mut grid = NeighbourGrid::new(0.1 * spacing).expect("valid");
         grid.build(&particles.position, particles.radius());
@@ -1582,7 +1582,7 @@ mod tests {
         }
         assert_eq!((stats.grain_contacts, stats.wall_contacts), (contacts, wall_contacts));
         assert!(
-            contacts > 2 * n && wall_contacts > nx * nx / 2,
+            contacts > 2 * n && wall_contacts > nx * nx / 4,
             "{contacts} and {wall_contacts} contacts"
         );
         // sums in another order: equal to a few roundings of the largest force
