@@ -9,17 +9,22 @@
 //!     --packing ../shared/peers/data/granular_packing.data
 //! ```
 //!
-//! Without `--packing` it settles a bed of `--grains` grains itself (a
-//! jittered lattice dropped under gravity with local damping). Like the
-//! peers it then runs `--settle` untimed steps and times `--steps` steps.
-//! The last line is `particle_steps_per_s=<value>`.
+//! Without `--packing` it settles a bed of `--grains` grains itself, by the
+//! protocol that made the peers' packing (`shared/peers/lib/gen_granular.lmp`):
+//! a jittered cubic lattice of spacing 1.1 mm falls frictionless under
+//! 100 g, its kinetic energy is drained (local damping here, viscous drag
+//! there), friction is switched on and gravity brought down from 100 g to
+//! 1 g in ten geometric stages, and the bed rests at 1 g (72,000 steps in
+//! all); the grains then start from rest. Like the peers it then runs
+//! `--settle` untimed steps and times `--steps` steps. The last line is
+//! `particle_steps_per_s=<value>`.
 
 use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::Parser;
 use snow_dem::prelude::*;
-use snow_dem::sim::scene::{jittered_lattice, read_lammps_spheres};
+use snow_dem::sim::scene::{jittered_lattice, read_lammps_spheres, SplitMix64};
 
 #[derive(Parser, Debug)]
 #[command(about = "Throughput of the granular peer scene")]
@@ -53,16 +58,38 @@ const KN: f64 = 1.0e5;
 const GAMMA_N: f64 = 2.781e5;
 const DT: f64 = 2.4e-7;
 
-fn model() -> Result<ContactModel, Box<dyn std::error::Error>> {
+/// Friction coefficient of the timed scene.
+const MU: f64 = 0.3;
+/// Gravity of the timed scene, m/s².
+const G: f64 = 9.81;
+
+/// The scene's contact laws with friction coefficient `mu`.
+fn model(mu: f64) -> Result<ContactModel, Box<dyn std::error::Error>> {
     Ok(ContactModel::new(
         Box::new(LinearSpringDashpot::new(KN, Damping::Rate(GAMMA_N))?.allowing_attraction()),
         Box::new(
             CoulombSpring::new(2.0 / 7.0 * KN)?
-                .with_friction(0.3)?
+                .with_friction(mu)?
                 .with_damping_rate(0.5 * GAMMA_N)?,
         ),
     ))
 }
+
+/// What a stage of the bed's preparation changes: friction coefficient,
+/// gravity (m/s², downwards) and local damping.
+#[derive(Clone, Copy)]
+struct Stage {
+    mu: f64,
+    gravity: f64,
+    damping: Option<f64>,
+}
+
+/// The timed scene: friction on, 1 g, no damping.
+const TIMED: Stage = Stage {
+    mu: MU,
+    gravity: G,
+    damping: None,
+};
 
 fn walls() -> Result<Vec<Wall>, Box<dyn std::error::Error>> {
     Ok(vec![
@@ -78,11 +105,11 @@ fn build(
     grains: Particles,
     materials: MaterialTable,
     (threads, pin, spin): (usize, bool, bool),
-    damping: Option<f64>,
+    stage: Stage,
 ) -> Result<Simulation, Box<dyn std::error::Error>> {
-    let mut b = SimulationBuilder::new(grains, materials, model()?)
+    let mut b = SimulationBuilder::new(grains, materials, model(stage.mu)?)
         .walls(walls()?)
-        .gravity(DVec3::new(0.0, 0.0, -9.81))
+        .gravity(DVec3::new(0.0, 0.0, -stage.gravity))
         .time_step(TimeStep::Fixed(DT))
         // like LAMMPS' nve/sphere: spin is integrated, orientation is not needed
         .integrator(Box::new(VelocityVerlet::without_orientation()))
@@ -90,7 +117,7 @@ fn build(
         .threads(threads)
         .pin_threads(pin)
         .spin_wait(spin);
-    if let Some(a) = damping {
+    if let Some(a) = stage.damping {
         b = b.local_damping(LocalDamping::new(a)?);
     }
     Ok(b.build()?)
@@ -108,48 +135,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             for g in read_lammps_spheres(path)? {
                 grains.add(ParticleSpec::new(g.position, g.radius), &materials)?;
             }
-            build(grains, materials, (args.threads, args.pin, args.spin), None)?
+            build(grains, materials, (args.threads, args.pin, args.spin), TIMED)?
         }
         None => {
-            let x = jittered_lattice(
-                DVec3::ZERO,
-                DVec3::new(BOX, BOX, 1.0),
-                R,
-                2.02 * R,
-                0.01 * R,
-                args.grains,
-                7,
-            );
-            for p in x {
-                grains.add(ParticleSpec::new(p, R), &materials)?;
-            }
-            let mut sim = build(
-                grains,
-                materials.clone(),
-                (args.threads, args.pin, args.spin),
-                Some(0.3),
-            )?;
-            let t0 = Instant::now();
-            // drop and settle: with local damping the bed comes to rest in a few ms
-            let mut steps = 0;
-            while steps < 200_000 {
-                sim.run(2000)?;
-                steps += 2000;
-                let e = sim.energies();
-                if e.kinetic < 1e-12 * sim.particles().len() as f64 && steps >= 20_000 {
-                    break;
-                }
-            }
-            eprintln!(
-                "settled {} grains in {steps} steps ({:.1} s)",
-                sim.particles().len(),
-                t0.elapsed().as_secs_f64()
-            );
-            // restart without damping from the settled positions, at rest
-            let mut settled = sim.particles().clone();
-            settled.velocity.iter_mut().for_each(|v| *v = DVec3::ZERO);
-            settled.angular_velocity.iter_mut().for_each(|w| *w = DVec3::ZERO);
-            build(settled, materials, (args.threads, args.pin, args.spin), None)?
+            let threads = (args.threads, args.pin, args.spin);
+            let settled = settle_bed(args.grains, &materials, threads)?;
+            build(settled, materials, threads, TIMED)?
         }
     };
     let n = sim.particles().len();
@@ -177,3 +168,99 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("particle_steps_per_s={rate:.6e}");
     Ok(())
 }
+
+/// A settled bed of `count` grains (at most 21,600 fit the lattice), made
+/// as the peers' packing was made (`shared/peers/lib/gen_granular.lmp`);
+/// returned at rest.
+fn settle_bed(
+    count: usize,
+    materials: &MaterialTable,
+    threads: (usize, bool, bool),
+) -> Result<Particles, Box<dyn std::error::Error>> {
+    let t0 = Instant::now();
+    // a 20 × 20 × 50 cubic lattice of spacing 1.1 mm, jittered by up to
+    // 25 µm, with velocities up to 0.05 m/s per axis
+    let lattice = jittered_lattice(
+        DVec3::ZERO,
+        DVec3::new(BOX, BOX, 0.06),
+        R,
+        2.2 * R,
+        0.05 * R,
+        count,
+        12345,
+    );
+    if lattice.len() < count {
+        return Err(format!(
+            "--grains {count}: the lattice of the bed holds at most {} grains (valid range 1..={})",
+            lattice.len(),
+            lattice.len()
+        )
+        .into());
+    }
+    let mut rng = SplitMix64::new(1001);
+    let mut grains = Particles::new();
+    for p in lattice {
+        let v = DVec3::new(rng.next_f64() - 0.5, rng.next_f64() - 0.5, rng.next_f64() - 0.5) * 0.1;
+        grains.add(ParticleSpec::new(p, R).with_velocity(v), materials)?;
+    }
+    let hundred_g = 100.0 * G;
+    let mut stages = vec![
+        // fall, frictionless, under 100 g (a dense random packing)
+        (
+            Stage {
+                mu: 0.0,
+                gravity: hundred_g,
+                damping: None,
+            },
+            30_000,
+        ),
+        // the kinetic energy drained, still frictionless
+        (
+            Stage {
+                mu: 0.0,
+                gravity: hundred_g,
+                damping: Some(DRAIN),
+            },
+            10_000,
+        ),
+    ];
+    // friction on, gravity down from 100 g to 1 g in ten geometric stages
+    for k in 1..=10 {
+        let stage = Stage {
+            mu: MU,
+            gravity: hundred_g * 0.01_f64.powf(f64::from(k) / 10.0),
+            damping: Some(DRAIN),
+        };
+        stages.push((stage, 2_000));
+    }
+    // rest at 1 g, damped, then free
+    stages.push((
+        Stage {
+            damping: Some(DRAIN),
+            ..TIMED
+        },
+        10_000,
+    ));
+    stages.push((TIMED, 2_000));
+    let total: u64 = stages.iter().map(|&(_, n)| n).sum();
+    let mut z = 0.0;
+    for (stage, steps) in stages {
+        let mut sim = build(grains, materials.clone(), threads, stage)?;
+        sim.run(steps)?;
+        z = sim.contacts_per_grain();
+        grains = sim.particles().clone();
+    }
+    grains.velocity.iter_mut().for_each(|v| *v = DVec3::ZERO);
+    grains.angular_velocity.iter_mut().for_each(|w| *w = DVec3::ZERO);
+    let top = grains.position.iter().map(|x| x.z).fold(0.0, f64::max) + R;
+    eprintln!(
+        "settled {} grains in {total} steps ({:.1} s): {z:.2} contacts per grain, bed top at {:.1} mm",
+        grains.len(),
+        t0.elapsed().as_secs_f64(),
+        top * 1e3
+    );
+    Ok(grains)
+}
+
+/// Local damping of the draining stages (the peers drain by viscous drag).
+const DRAIN: f64 = 0.7;
