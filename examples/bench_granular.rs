@@ -62,6 +62,9 @@ const DT: f64 = 2.4e-7;
 const MU: f64 = 0.3;
 /// Gravity of the timed scene, m/s².
 const G: f64 = 9.81;
+/// Local damping of the draining stages of the bed's preparation (the
+/// peers drain by viscous drag).
+const DRAIN: f64 = 0.7;
 
 /// The scene's contact laws with friction coefficient `mu`.
 fn model(mu: f64) -> Result<ContactModel, Box<dyn std::error::Error>> {
@@ -129,9 +132,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         density: 917.0,
         ..Material::ICE
     })?;
-    let mut grains = Particles::new();
     let mut sim = match &args.packing {
         Some(path) => {
+            let mut grains = Particles::new();
             for g in read_lammps_spheres(path)? {
                 grains.add(ParticleSpec::new(g.position, g.radius), &materials)?;
             }
@@ -261,6 +264,3 @@ fn settle_bed(
     );
     Ok(grains)
 }
-
-/// Local damping of the draining stages (the peers drain by viscous drag).
-const DRAIN: f64 = 0.7;
