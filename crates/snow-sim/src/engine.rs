@@ -1495,13 +1495,8 @@ mod tests {
         // their neighbours' pairs
         let materials = MaterialTable::single(Material::ICE).expect("valid");
         let (nx, nz, spacing) = (22, 20, 1.0e-3);
-        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut uniform = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::scene::SplitMix64::new(7);
+        let mut uniform = move || rng.next_f64();
         let mut particles = Particles::new();
         for k in 0..nx * nx * nz {
             let cell = DVec3::new((k % nx) as f64, (k / nx % nx) as f64, (k / (nx * nx)) as f64);
