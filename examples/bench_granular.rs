@@ -246,18 +246,18 @@ fn settle_bed(
     ));
     stages.push((TIMED, 2_000));
     let total: u64 = stages.iter().map(|&(_, n)| n).sum();
-    let mut z = 0.0;
+    let mut contacts = 0.0;
     for (stage, steps) in stages {
         let mut sim = build(grains, materials.clone(), threads, stage)?;
         sim.run(steps)?;
-        z = sim.contacts_per_grain();
+        contacts = sim.contacts_per_grain();
         grains = sim.particles().clone();
     }
     grains.velocity.iter_mut().for_each(|v| *v = DVec3::ZERO);
     grains.angular_velocity.iter_mut().for_each(|w| *w = DVec3::ZERO);
     let top = grains.position.iter().map(|x| x.z).fold(0.0, f64::max) + R;
     eprintln!(
-        "settled {} grains in {total} steps ({:.1} s): {z:.2} contacts per grain, bed top at {:.1} mm",
+        "settled {} grains in {total} steps ({:.1} s): {contacts:.2} contacts per grain, bed top at {:.1} mm",
         grains.len(),
         t0.elapsed().as_secs_f64(),
         top * 1e3
