@@ -6,11 +6,14 @@
 //! `snow-dem plot` draws the curves of earlier runs in one figure;
 //! `snow-dem calibrate` fits at most two open parameters to cited
 //! measurements (docs/calibration.md);
+//! `snow-dem dead-load` holds a sample under a constant stress and
+//! measures its compactive viscosity;
 //! `snow-dem settle` drops a column of ice grains into a box under gravity
 //! and writes the energy time series and VTK snapshots.
 
 mod calibrate;
 mod compress;
+mod dead_load;
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -38,6 +41,8 @@ enum Command {
     Plot(compress::PlotArgs),
     /// Calibrate at most two open parameters against cited measurements, on reduced compression tests.
     Calibrate(calibrate::CalibrateArgs),
+    /// Settlement of a snow sample under a constant axial stress: its compactive viscosity.
+    DeadLoad(dead_load::DeadLoadArgs),
 }
 
 #[derive(Args, Debug)]
@@ -86,6 +91,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
         Command::Settle(args) => settle(args),
         Command::Plot(args) => compress::plot(args),
         Command::Calibrate(args) => calibrate::calibrate(args),
+        Command::DeadLoad(args) => dead_load::dead_load(args),
     }
 }
 
