@@ -14,6 +14,7 @@ use snow_core::{PairKey, ParticleTag, StepContext};
 
 use crate::batch::{measure, DeformationBatch, ForceBatch, KinematicsBatch, BATCH};
 use crate::creep::{BondFlow, CreepLaw, CreepScheme};
+use crate::sintering::lens_radius;
 use crate::{Bond, BondColumns, BondModel, BondStress, Neck, RuptureEvent, RuptureMode, SinteringLaw};
 
 /// Largest relative change a slow process (creep, sintering) makes in one
@@ -231,8 +232,9 @@ impl BondModel {
     }
 
     /// Grows the neck of intact bond `b` of the chunk by `sinter` over
-    /// `sinter_dt` (s of scaled time), from its crept rest state if it
-    /// crept in this pass. A neck the bond law refuses to grow
+    /// `sinter_dt` (s of scaled time), and at least to the lens in which
+    /// its grains intersect ([`lens_radius`]), from its crept rest state
+    /// if it crept in this pass. A neck the bond law refuses to grow
     /// ([`crate::BondLaw::grown`] returns an error, e.g. a radius beyond
     /// its grain's) keeps its rest state.
     #[allow(clippy::too_many_arguments)]
@@ -256,7 +258,9 @@ impl BondModel {
             effective_radius: ri * rj / (ri + rj),
             compression: (-scratch.loads.axial[b]).max(0.0),
         };
-        let r = sinter.grow(&neck, ctx, sinter_dt);
+        // sintered, and never narrower than the lens of the two grains
+        let distance = scratch.kinematics.get(b).separation().length();
+        let r = sinter.grow(&neck, ctx, sinter_dt).max(lens_radius(ri, rj, distance));
         if r > neck.radius {
             let global = chunk.first + b;
             let now = match outcome.crept.last() {

@@ -51,6 +51,36 @@ pub trait SinteringLaw: Send + Sync + Debug {
     fn grow(&self, neck: &Neck, ctx: &StepContext, duration: f64) -> f64;
 }
 
+/// Radius of the circle in which two spheres of radii `ri` and `rj` (m)
+/// at centre distance `distance` (m) intersect, m; 0 when they do not
+/// overlap, and at most the smaller radius (one sphere inside the other).
+///
+/// A neck is never narrower than this lens: the grains' ice is there. As
+/// creep draws two bonded grains together, the neck widens with their
+/// overlap h; for equal spheres a² = r h − h²/4.
+///
+/// # Example
+/// ```
+/// use snow_bond::sintering::lens_radius;
+/// // equal spheres overlapping by h = 0.1 r: a² = r h − h²/4
+/// let (r, h) = (1.0e-3, 1.0e-4);
+/// let a = lens_radius(r, r, 2.0 * r - h);
+/// assert!((a * a - (r * h - h * h / 4.0)).abs() < 1e-18);
+/// assert_eq!(lens_radius(r, r, 2.0 * r), 0.0);
+/// ```
+pub fn lens_radius(ri: f64, rj: f64, distance: f64) -> f64 {
+    if distance >= ri + rj {
+        return 0.0;
+    }
+    if distance <= (ri - rj).abs() {
+        return ri.min(rj);
+    }
+    // a = √(4 d² rᵢ² − (d² − rⱼ² + rᵢ²)²) / (2 d)
+    let d2 = distance * distance;
+    let k = d2 - rj * rj + ri * ri;
+    ((4.0 * d2 * ri * ri - k * k).max(0.0)).sqrt() / (2.0 * distance)
+}
+
 /// `HobbsMason`: neck growth by vapour transport in the Kuczynski form
 /// (x/r)ⁿ = B(T) t / r^m, optionally with pressure sintering by power-law
 /// creep of the neck, bounded by x ≤ χ_max r.

@@ -144,3 +144,24 @@ fn at(temperature_k: f64) -> snow_core::StepContext {
     let environment = snow_core::Environment::new(temperature_k, 1.0).expect("a temperature of ice");
     snow_core::StepContext::new(0.0, 0.0).in_environment(environment)
 }
+
+proptest! {
+    /// The lens of two overlapping spheres: its rim, a circle of radius a
+    /// in the plane normal to the line of centres, lies on both spheres
+    /// (to 1e-9 of the radius), and a is the same seen from either grain.
+    #[test]
+    fn the_lens_rim_lies_on_both_spheres(
+        ri in 0.2e-3..1.0e-3f64,
+        rj in 0.2e-3..1.0e-3f64,
+        overlap in 0.01..0.9f64,
+    ) {
+        let d = (ri - rj).abs() + (1.0 - overlap) * (ri + rj - (ri - rj).abs());
+        let a = snow_bond::sintering::lens_radius(ri, rj, d);
+        prop_assert!((a - snow_bond::sintering::lens_radius(rj, ri, d)).abs() <= 1e-12 * ri.max(rj));
+        // the plane of the rim, from grain i's centre along the line of centres
+        let z = (d * d - rj * rj + ri * ri) / (2.0 * d);
+        prop_assert!(((a * a + z * z).sqrt() - ri).abs() < 1e-9 * ri);
+        prop_assert!(((a * a + (d - z) * (d - z)).sqrt() - rj).abs() < 1e-9 * rj);
+        prop_assert!(a <= ri.min(rj) * (1.0 + 1e-12));
+    }
+}
