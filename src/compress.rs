@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Deserialize;
-use snow_dem::lab::laws::{LawBundle, LawRegistry};
+use snow_dem::lab::laws::{LawBundle, LawRegistry, CALIBRATED_NECK_STRENGTH};
 use snow_dem::lab::output::{write_bonds_vtk, write_stress_strain_png, write_stress_strain_svg, write_vtk, CsvSeries};
 use snow_dem::lab::rig::compression::{
     record_count, run_with, time_scale_for, CompressionError, CompressionRecord, CompressionResult, CompressionSpec,
@@ -34,8 +34,8 @@ pub struct Settings {
     /// Grain radii: `mono`, `uniform:S` (radius r (1 ± S)) or `lognormal:SIGMA` (ln r normal, truncated at 2 SIGMA).
     #[arg(long, default_value = "mono")]
     pub grain_sizes: String,
-    /// Mean bonds per grain N_b.
-    #[arg(long, default_value_t = 4.0)]
+    /// Mean bonds per grain N_b (4.5: the band cohesive deposition reaches at 408 kg/m³).
+    #[arg(long, default_value_t = 4.5)]
     pub bonds_per_grain: f64,
     /// Bond-to-grain radius ratio r_b/r_g.
     #[arg(long, default_value_t = 0.3)]
@@ -63,8 +63,9 @@ pub struct Settings {
     /// Sintering age of the sample at rest before the test, s.
     #[arg(long, default_value_t = 0.0)]
     pub age: f64,
-    /// Bond tensile and shear strength, Pa.
-    #[arg(long, default_value_t = 1.1e6)]
+    /// Bond tensile and shear strength, Pa (default: the calibrated neck strength, docs/calibration.md;
+    /// 1.1e6 is the laboratory strength of ice).
+    #[arg(long, default_value_t = CALIBRATED_NECK_STRENGTH)]
     pub bond_strength: f64,
     /// Neck length over bond radius (a neck between rigid arms); 0: the neck spans the centre distance.
     #[arg(long, default_value_t = 0.0)]
@@ -93,7 +94,7 @@ pub struct Settings {
     pub seed: u64,
     /// Sample generator: `lattice` (occupied FCC sites) or `deposition` (cohesive ballistic deposition with
     /// rolling, rule searched from --density and --bonds-per-grain, necks sintered at rest to --bond-ratio).
-    #[arg(long, default_value = "lattice")]
+    #[arg(long, default_value = "deposition")]
     pub generator: String,
     /// Strains at which VTK snapshots are written (comma separated; default: 5 evenly spaced).
     #[arg(long, value_delimiter = ',')]

@@ -5,12 +5,10 @@
 //! under a load k σ carries k times the stresses at every neck, so its
 //! steady rate is k^n times as fast.
 
+use snow_lab::laws::CALIBRATED_NECK_STRENGTH;
 use snow_lab::rig::compression::{CompressionSpec, Sintering, TimeScale};
 use snow_lab::rig::dead_load::{run_dead_load, DeadLoadResult, DeadLoadSpec};
 use snow_lab::sample::{Generator, SampleSpec};
-
-/// The neck strength of `docs/calibration/bond_strength.toml`, Pa.
-const CALIBRATED_NECK_STRENGTH: f64 = 1.3128e7;
 
 fn settle(stress_pa: f64, creep: bool) -> DeadLoadResult {
     let spec = DeadLoadSpec {

@@ -2,11 +2,9 @@
 //! reduced: a fast test is brittle and fails at the measured brittle
 //! failure strain, a slow one is ductile and breaks no bond.
 
+use snow_lab::laws::CALIBRATED_NECK_STRENGTH;
 use snow_lab::rig::compression::{run, CompressionResult, CompressionSpec, Regime};
 use snow_lab::sample::{Generator, SampleSpec};
-
-/// The neck strength fitted by `docs/calibration/bond_strength.toml`, Pa.
-const CALIBRATED_NECK_STRENGTH: f64 = 1.3128e7;
 
 fn grown(strain_rate: f64) -> CompressionSpec {
     CompressionSpec {

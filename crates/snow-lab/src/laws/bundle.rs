@@ -29,6 +29,16 @@ pub enum Sintering {
     Pressure,
 }
 
+/// The neck strength (σ_t = τ_c) of the snow model calibrated against the
+/// failure strain of brittle snow, 0.05–0.1 % (Schweizer 1998, Ann.
+/// Glaciol. 26, and its ISSW 1996 version), on the grown sample at
+/// 408 kg/m³, N_b = 4.5, r_b/r_g = 0.3, −2 °C and 4e-2 1/s, Pa: the one
+/// calibrated parameter of the model (`snow-dem calibrate --config
+/// docs/calibration/bond_strength.toml`; docs/calibration.md). The
+/// laboratory strength of ice, 0.7–3.1 MPa with a Weibull modulus near 5
+/// (Petrovic 2003), does not carry over to the volume of a neck.
+pub const CALIBRATED_NECK_STRENGTH: f64 = 1.3128e7;
+
 /// The parameters of the snow laws: Walton–Braun contacts with Coulomb
 /// friction, Timoshenko beam bonds of ice that break at a maximum rim
 /// stress, creep by Glen's law, Hobbs–Mason sintering and bond formation

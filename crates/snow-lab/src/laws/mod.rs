@@ -69,7 +69,7 @@ pub use builtin::{
     NoParams, PressureParams, RestitutionParams, ShearName, SinteredContactParams, SpringDashpotParams,
     SustainedContactParams, TensionCompressionParams, WaltonBraunFrictionParams, WaltonBraunParams,
 };
-pub use bundle::{LawBundle, LawNames, Sintering, SnowLaws};
+pub use bundle::{LawBundle, LawNames, Sintering, SnowLaws, CALIBRATED_NECK_STRENGTH};
 pub use pieces::{
     BondLawPiece, CreepPiece, FormationPiece, NormalPiece, RupturePiece, SinteringPiece, TangentialPiece,
 };
