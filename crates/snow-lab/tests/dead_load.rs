@@ -75,3 +75,21 @@ fn without_creep_the_sample_stops_settling() {
         "strain {half:.4e} at half time, {last:.4e} at the end"
     );
 }
+
+#[test]
+fn a_load_out_of_range_is_refused_with_its_value() {
+    for (stress, duration) in [(-1e3, 1e4), (f64::NAN, 1e4), (1e3, 0.0)] {
+        let spec = DeadLoadSpec {
+            stress_pa: stress,
+            duration_s: duration,
+            ..DeadLoadSpec::default()
+        };
+        let laws = spec.test.snow_laws().bundle().expect("the snow laws");
+        let err = run_dead_load(&spec, &laws, &mut |_, _| Ok(())).expect_err("refused");
+        let text = err.to_string();
+        assert!(
+            text.starts_with("dead") && (text.contains("valid range") || text.contains("finite")),
+            "{text}"
+        );
+    }
+}

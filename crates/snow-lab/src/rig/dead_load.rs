@@ -163,18 +163,20 @@ pub struct DeadLoadResult {
     pub summary: DeadLoadSummary,
 }
 
+/// Checks the settings of `spec` that are the dead load's (the rest are
+/// checked as a compression's when the rig is built).
 fn check(spec: &DeadLoadSpec) -> Result<(), ParamError> {
     check_positive("dead load", spec.stress_pa, "Pa")?;
     check_positive("dead-load duration", spec.duration_s, "s")?;
     check_closed("dead-load records", spec.records as f64, 2.0, 1e7, "1", "[2, 1e7]")?;
-    if spec.ramp_steps == 0 {
-        return Err(ParamError::OutOfRange {
-            field: "dead-load ramp steps",
-            value: 0.0,
-            unit: "steps",
-            valid: "[1, inf)",
-        });
-    }
+    check_closed(
+        "dead-load ramp steps",
+        spec.ramp_steps as f64,
+        1.0,
+        1e12,
+        "steps",
+        "[1, 1e12]",
+    )?;
     Ok(())
 }
 
