@@ -34,8 +34,8 @@ fn compress(strain_rate: f64) -> CompressionResult {
 
 /// At 4e-2 1/s the grown sample is brittle with its peak at a strain in
 /// the window of brittle snow, 4e-4 to 2e-3 (Schweizer 1998: 0.05–0.1 %;
-/// the sourced 1.1 MPa necks fail at 8e-5), and falls by more than half
-/// of its peak after it. At 4.6e-5 1/s, Glen creep of the strong necks
+/// the sourced 1.1 MPa necks fail at 8e-5), and its stress falls below
+/// half of its peak after it. At 4.6e-5 1/s, Glen creep of the strong necks
 /// relaxes them before they break: ductile, no bond broken, no fall of
 /// more than 5 % of the running peak after yield, the peak at least
 /// twice as late.
@@ -49,7 +49,17 @@ fn the_calibrated_grown_sample_is_brittle_fast_and_ductile_slow() {
         "brittle failure strain {:e}",
         f.strain_at_peak
     );
-    assert!(f.deepest_drop > 0.5, "deepest fall {:.2} of the peak", f.deepest_drop);
+    let after_peak = fast
+        .records
+        .iter()
+        .filter(|r| r.strain > f.strain_at_peak)
+        .map(|r| r.stress_pa)
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        after_peak < 0.5 * f.peak_stress_pa,
+        "the stress after the peak falls only to {:.2} of it",
+        after_peak / f.peak_stress_pa
+    );
     let slow = compress(4.6e-5);
     let s = &slow.summary;
     assert_eq!(s.regime, Regime::Ductile);

@@ -313,3 +313,34 @@ fn the_generator_is_chosen_by_kind() {
     assert!((st.fabric[0][0] + st.fabric[1][1] + st.fabric[2][2] - 1.0).abs() < 1e-12);
     assert!(s.report.growth.is_none());
 }
+
+/// A grain that sets off along a path while touching another (met in an
+/// earlier move, or the floor) stops there instead of rolling into it:
+/// no two grains of a deposit overlap and none sinks below the floor,
+/// for the rules of the 408 kg/m³ search and for pure rolling, over
+/// several seeds (about 2,000 grains each).
+#[test]
+fn deposited_grains_never_overlap() {
+    for (p_roll, p_settle) in [(0.6875, 1.0), (1.0, 1.0), (0.5, 0.5)] {
+        for seed in 1..=4 {
+            let mut rng = SplitMix64::new(seed);
+            let rules = Rules { p_roll, p_settle };
+            let d = deposit(6.0, 14.0, 1.0, &GrainSizes::Monodisperse, rules, 100_000, &mut rng).expect("a deposit");
+            let (x, r) = (d.centres(), d.radii());
+            for i in 0..x.len() {
+                assert!(
+                    x[i].z >= r[i] * (1.0 - 1e-9),
+                    "{rules:?}, seed {seed}: grain {i} below the floor"
+                );
+                for j in i + 1..x.len() {
+                    let gap = (x[j] - x[i]).length() - r[i] - r[j];
+                    assert!(
+                        gap >= -1e-9,
+                        "{rules:?}, seed {seed}: grains {i} and {j} overlap by {:e} r",
+                        -gap
+                    );
+                }
+            }
+        }
+    }
+}

@@ -99,10 +99,16 @@ impl Arc {
     }
 }
 
-/// The first ψ in (0, `end`] at which a cos ψ + b sin ψ falls through `k`
-/// (from above), if any.
+/// The first ψ in [0, `end`] at which a cos ψ + b sin ψ falls through `k`
+/// (from above), if any: 0 if it starts at `k` (within 1e-9 of its
+/// amplitude: a contact met in an earlier move, or the floor) or below
+/// and falls, so that a grain touching another as it sets off cannot
+/// roll into it.
 fn first_fall_through(a: f64, b: f64, k: f64, end: f64) -> Option<f64> {
     let m = a.hypot(b);
+    if a <= k + 1e-9 * m && b < 0.0 {
+        return Some(0.0);
+    }
     if m == 0.0 || k.abs() > m {
         return None;
     }
