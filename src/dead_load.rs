@@ -59,6 +59,7 @@ pub fn dead_load(args: DeadLoadArgs) -> Result<(), Error> {
         ramp_steps: args.ramp_steps,
         records: if settings.records == 0 { 200 } else { settings.records },
     };
+    spec.check()?;
     println!(
         "dead-load: {:e} Pa for {:e} s at {} °C, time scale S = {:.4e}",
         spec.stress_pa,

@@ -163,21 +163,18 @@ pub struct DeadLoadResult {
     pub summary: DeadLoadSummary,
 }
 
-/// Checks the settings of `spec` that are the dead load's (the rest are
-/// checked as a compression's when the rig is built).
-fn check(spec: &DeadLoadSpec) -> Result<(), ParamError> {
-    check_positive("dead load", spec.stress_pa, "Pa")?;
-    check_positive("dead-load duration", spec.duration_s, "s")?;
-    check_closed("dead-load records", spec.records as f64, 2.0, 1e7, "1", "[2, 1e7]")?;
-    check_closed(
-        "dead-load ramp steps",
-        spec.ramp_steps as f64,
-        1.0,
-        1e12,
-        "steps",
-        "[1, 1e12]",
-    )?;
-    Ok(())
+impl DeadLoadSpec {
+    /// Checks the settings that are the dead load's (the rest are checked
+    /// as a compression's when the rig is built): load, duration, records
+    /// and ramp steps.
+    pub fn check(&self) -> Result<(), ParamError> {
+        check_positive("dead load", self.stress_pa, "Pa")?;
+        check_positive("dead-load duration", self.duration_s, "s")?;
+        check_closed("dead-load records", self.records as f64, 2.0, 1e7, "1", "[2, 1e7]")?;
+        let ramp = self.ramp_steps as f64;
+        check_closed("dead-load ramp steps", ramp, 1.0, 1e12, "steps", "[1, 1e12]")?;
+        Ok(())
+    }
 }
 
 /// The time scale of `spec`: the fixed one, or the largest S (≥ 1) with
@@ -207,7 +204,7 @@ pub fn run_dead_load(
     laws: &LawBundle,
     observe: &mut dyn FnMut(&Rig, &DeadLoadRecord) -> Result<(), ObserverError>,
 ) -> Result<DeadLoadResult, CompressionError> {
-    check(spec)?;
+    spec.check()?;
     let scale = dead_load_time_scale(spec);
     let rig = build_with(&spec.test, laws, scale)?;
     let started = Instant::now();
