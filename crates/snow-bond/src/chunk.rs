@@ -259,15 +259,16 @@ impl BondModel {
             compression: (-scratch.loads.axial[b]).max(0.0),
         };
         // sintered, and never narrower than the lens of the two grains
-        let distance = scratch.kinematics.get(b).separation().length();
-        let r = sinter.grow(&neck, ctx, sinter_dt).max(lens_radius(ri, rj, distance));
+        let kinematics = scratch.kinematics.get(b);
+        let lens = lens_radius(ri, rj, kinematics.separation().length());
+        let r = sinter.grow(&neck, ctx, sinter_dt).max(lens);
         if r > neck.radius {
             let global = chunk.first + b;
             let now = match outcome.crept.last() {
                 Some(&(k, relaxed)) if k == global => relaxed,
                 _ => *bond,
             };
-            if let Ok(thicker) = self.law().grown(&now, &scratch.kinematics.get(b), r) {
+            if let Ok(thicker) = self.law().grown(&now, &kinematics, r) {
                 outcome.grown.push((global, thicker));
             }
         }

@@ -22,9 +22,11 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 use snow_core::error::{check_closed, check_positive};
-use snow_core::{Material, ParamError};
+use snow_core::ParamError;
 
-use super::compression::{build_with, CompressionError, CompressionSpec, ObserverError, OnInertia, Rig, TimeScale};
+use super::compression::{
+    build_with, inertial_number_at, CompressionError, CompressionSpec, ObserverError, OnInertia, Rig, TimeScale,
+};
 use crate::laws::LawBundle;
 
 /// The lowest compactive viscosity of the cited settlement laws at
@@ -190,11 +192,10 @@ pub fn dead_load_time_scale(spec: &DeadLoadSpec) -> f64 {
     }
 }
 
-/// I = S ε̇ d √(ρ_p/σ) at time scale `scale` and physical rate `rate`.
+/// I = S ε̇ d √(ρ_p/σ) at time scale `scale` and physical rate `rate`,
+/// under the load σ.
 fn inertial_number(spec: &DeadLoadSpec, scale: f64, rate: f64) -> f64 {
-    let t = &spec.test;
-    let rho = Material::ICE.density * t.density_scaling * t.density_scaling;
-    scale * rate.abs() * 2.0 * t.sample.grain_radius * (rho / spec.stress_pa).sqrt()
+    inertial_number_at(&spec.test, scale, rate.abs(), spec.stress_pa)
 }
 
 /// Runs the settlement test `spec` with the laws `laws`, calling `observe`

@@ -331,7 +331,14 @@ pub fn record_count(spec: &CompressionSpec) -> usize {
 /// The inertial number I = S ε̇ d √(ρ_p/p) of `spec` at time scale `scale`
 /// and stress `stress` (Pa), d the grain diameter.
 fn inertial_number(spec: &CompressionSpec, scale: f64, stress: f64) -> f64 {
-    scale * spec.strain_rate * 2.0 * spec.sample.grain_radius * (grain_density(spec) / stress).sqrt()
+    inertial_number_at(spec, scale, spec.strain_rate, stress)
+}
+
+/// The inertial number I = S ε̇ d √(ρ_p/p) of the sample of `spec` at time
+/// scale `scale`, physical strain rate `rate` (1/s) and stress `stress`
+/// (Pa), d the grain diameter and ρ_p the grain density.
+pub(crate) fn inertial_number_at(spec: &CompressionSpec, scale: f64, rate: f64, stress: f64) -> f64 {
+    scale * rate * 2.0 * spec.sample.grain_radius * (grain_density(spec) / stress).sqrt()
 }
 
 /// Density of the grains: ice, times f² under density scaling, kg/m³.
