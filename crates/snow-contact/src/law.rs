@@ -128,6 +128,15 @@ pub trait NormalLaw: Send + Sync + Debug {
         false
     }
 
+    /// The part of `overlap` (m) that carries force on the branch the
+    /// contact is on, given its `history` after the force pass: the
+    /// overlap the stability monitor judges. A permanent (plastic)
+    /// overlap, which carries no force, is left out. The provided method
+    /// is the whole overlap (a law without permanent overlap).
+    fn elastic_overlap(&self, overlap: f64, _history: &[f64]) -> f64 {
+        overlap
+    }
+
     /// Force of one contact; may update its history slice.
     fn force(&self, geometry: &ContactGeometry, history: &mut [f64], ctx: &StepContext) -> NormalForce;
 
@@ -319,6 +328,13 @@ impl ContactModel {
         row.fill(0.0);
         let n = self.normal.history_len().min(row.len());
         self.normal.start_history(overlap, &mut row[..n])
+    }
+
+    /// The force-carrying part of a contact's `overlap` (m), `row` being
+    /// its history (normal then tangential; [`NormalLaw::elastic_overlap`]).
+    pub fn elastic_overlap(&self, overlap: f64, row: &[f64]) -> f64 {
+        let n = self.normal.history_len().min(row.len());
+        self.normal.elastic_overlap(overlap, &row[..n])
     }
 
     /// History values of the normal law per contact.

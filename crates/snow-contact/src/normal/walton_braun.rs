@@ -144,6 +144,20 @@ impl NormalLaw for WaltonBraun {
         }
     }
 
+    /// On the loading line K₁α the whole overlap α; on the unloading line
+    /// K₂(α − α₀) the part α − α₀ above the plastic overlap α₀ (none below
+    /// it). A pair that a creeping bond pressed together keeps its overlap
+    /// as α₀ when the bond breaks, so it does not count.
+    fn elastic_overlap(&self, overlap: f64, history: &[f64]) -> f64 {
+        let max_overlap = history.first().map_or(overlap, |m| m.max(overlap));
+        let plastic = max_overlap * (1.0 - self.k1 / self.k2);
+        if self.k2 * (overlap - plastic) >= self.k1 * overlap {
+            overlap
+        } else {
+            (overlap - plastic).max(0.0)
+        }
+    }
+
     fn force(&self, g: &ContactGeometry, history: &mut [f64], _ctx: &StepContext) -> NormalForce {
         let (f, max_overlap) = self.kernel(g.overlap, history[0]);
         history[0] = max_overlap;
@@ -191,6 +205,25 @@ mod tests {
         assert!((at(&law, 2.0, &mut h) - 2.0).abs() < 1e-12);
         assert!((at(&law, 2.5, &mut h) - 2.5).abs() < 1e-12);
         assert_eq!(h[0], 2.5);
+    }
+
+    /// The elastic overlap is α on the loading line and α − α₀ on the
+    /// unloading line, α₀ = α_max (1 − K₁/K₂); an inherited permanent
+    /// overlap carries none.
+    #[test]
+    fn elastic_overlap_leaves_out_the_plastic_overlap() {
+        let law = WaltonBraun::new(1.0, 4.0).expect("valid");
+        let mut h = [0.0];
+        at(&law, 2.0, &mut h);
+        assert_eq!(law.elastic_overlap(2.0, &h), 2.0);
+        // α0 = 1.5: unloading to 1.75 leaves 0.25, the force 1.0 over K2
+        at(&law, 1.75, &mut h);
+        assert!((law.elastic_overlap(1.75, &h) - 0.25).abs() < 1e-12);
+        assert_eq!(law.elastic_overlap(1.2, &h), 0.0);
+        let mut inherited = [0.0];
+        assert!(law.start_history(3.0, &mut inherited));
+        assert!(law.elastic_overlap(3.0, &inherited).abs() < 1e-12);
+        assert!((law.elastic_overlap(3.4, &inherited) - 0.4).abs() < 1e-12);
     }
 
     #[test]

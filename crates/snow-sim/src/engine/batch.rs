@@ -290,9 +290,10 @@ fn evaluate_rows(
     let pair = &mut *scratch.forces;
     forces.pair_forces(pair);
     let members = &members[..local.len()];
-    // overlap / R* > worst, without a division per contact: first whether
-    // any contact of the batch exceeds it (vector code; rarely true once a
-    // few batches are done), then which
+    // elastic overlap / R* > worst, without a division per contact: first
+    // whether any contact of the batch has a (whole) overlap above it
+    // (vector code; rarely true once a few batches are done), then which
+    // has an elastic one, read from the history the law just wrote
     let n = members.len();
     let (overlap, radius) = (&geometry.overlap[..n], &geometry.effective_radius[..n]);
     let worst = stats.worst_ratio;
@@ -301,10 +302,13 @@ fn evaluate_rows(
         .zip(radius)
         .fold(false, |any, (&o, &r)| any | (o > worst * r))
     {
-        for ((&o, &r), m) in overlap.iter().zip(radius).zip(members) {
+        for (((&o, &r), m), &row) in overlap.iter().zip(radius).zip(members).zip(rows_of) {
             if o > stats.worst_ratio * r {
-                stats.worst_ratio = o / r;
-                stats.worst_first = m[0];
+                let elastic = model.elastic_overlap(o, &history[row * width..][..w]);
+                if elastic > stats.worst_ratio * r {
+                    stats.worst_ratio = elastic / r;
+                    stats.worst_first = m[0];
+                }
             }
         }
     }

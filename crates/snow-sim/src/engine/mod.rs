@@ -72,7 +72,8 @@ pub struct ForceStats {
     pub grain_contacts: usize,
     /// Touching grain–wall pairs.
     pub wall_contacts: usize,
-    /// Largest overlap / effective radius of any contact.
+    /// Largest elastic overlap / effective radius of any contact (the
+    /// permanent overlap left out, [`ContactModel::elastic_overlap`]).
     pub worst_overlap: f64,
     /// Dense index of a grain in that contact.
     pub worst_grain: u32,

@@ -41,7 +41,7 @@ impl Simulation {
             return Err(RunError::Unstable(InstabilityError {
                 step: self.step,
                 grain: tag(i),
-                quantity: "contact overlap / effective radius",
+                quantity: "elastic contact overlap / effective radius",
                 value: self.stats.worst_overlap,
                 dt: checks.dt,
                 suggested_dt: checks.stable_dt.min(0.5 * checks.dt),
