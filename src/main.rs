@@ -8,12 +8,15 @@
 //! measurements (docs/calibration.md);
 //! `snow-dem dead-load` holds a sample under a constant stress and
 //! measures its compactive viscosity;
+//! `snow-dem study` charts error against wall time for the methods of a
+//! scene (docs/accuracy.md);
 //! `snow-dem settle` drops a column of ice grains into a box under gravity
 //! and writes the energy time series and VTK snapshots.
 
 mod calibrate;
 mod compress;
 mod dead_load;
+mod study;
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -43,6 +46,8 @@ enum Command {
     Calibrate(calibrate::CalibrateArgs),
     /// Settlement of a snow sample under a constant axial stress: its compactive viscosity.
     DeadLoad(dead_load::DeadLoadArgs),
+    /// A speed-against-accuracy study: error against wall time, one curve per method.
+    Study(study::StudyArgs),
 }
 
 #[derive(Args, Debug)]
@@ -92,6 +97,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
         Command::Plot(args) => compress::plot(args),
         Command::Calibrate(args) => calibrate::calibrate(args),
         Command::DeadLoad(args) => dead_load::dead_load(args),
+        Command::Study(args) => study::study(args),
     }
 }
 

@@ -6,7 +6,8 @@
 //! through the engine's public view of its interactions ([`measure`]:
 //! the Love–Weber stress), scene files ([`scene`]), output
 //! ([`output`]: CSV, VTK, plots) and open calibration of the parameters
-//! the literature leaves open ([`calibrate`]). SI units throughout.
+//! the literature leaves open ([`calibrate`]), and studies of speed
+//! against accuracy ([`study`]). SI units throughout.
 
 pub mod calibrate;
 pub mod laws;
@@ -15,3 +16,4 @@ pub mod output;
 pub mod rig;
 pub mod sample;
 pub mod scene;
+pub mod study;
