@@ -252,6 +252,13 @@ pub struct CompressArgs {
     /// Output folder.
     #[arg(long, default_value = "results/compress")]
     out: PathBuf,
+    /// Run the cheapest model the model advisor finds (slow laws whose predicted effect stays under
+    /// --advise-tolerance switched off); prints what it switched off and why, and writes advice.json.
+    #[arg(long)]
+    advise: bool,
+    /// Largest relative change of the peak or plateau stress that the advisor may accept, in (0, 1].
+    #[arg(long, default_value_t = snow_dem::lab::advisor::DEFAULT_TOLERANCE)]
+    advise_tolerance: f64,
 }
 
 /// Arguments of `snow-dem sweep`.
@@ -344,8 +351,22 @@ fn writer<'a>(
 }
 
 /// Runs one test into `out`.
-fn compress_into(settings: &Settings, out: &Path, label: &str) -> Result<CompressionResult, Error> {
-    let spec = settings.spec()?;
+fn compress_into(
+    settings: &Settings,
+    out: &Path,
+    label: &str,
+    advise: Option<f64>,
+) -> Result<CompressionResult, Error> {
+    let mut spec = settings.spec()?;
+    let advice = match advise {
+        Some(tolerance) => {
+            let advice = snow_dem::lab::advisor::advise(&spec, tolerance)?;
+            print!("{label}: {advice}");
+            spec = advice.spec.clone();
+            Some(advice)
+        }
+        None => None,
+    };
     let laws = settings.laws(&spec)?;
     std::fs::create_dir_all(out.join("vtk"))?;
     let scale = time_scale_for(&spec);
@@ -378,6 +399,9 @@ fn compress_into(settings: &Settings, out: &Path, label: &str) -> Result<Compres
     write_stress_strain_svg(&out.join("stress_strain.svg"), &curve)?;
     write_stress_strain_png(&out.join("stress_strain.png"), &curve)?;
     std::fs::write(out.join("summary.json"), serde_json::to_string_pretty(&result.summary)?)?;
+    if let Some(advice) = &advice {
+        std::fs::write(out.join("advice.json"), serde_json::to_string_pretty(advice)?)?;
+    }
     let s = &result.summary;
     println!(
         "{label}: peak {:.4e} Pa at strain {:.4}, plateau {:.4e} Pa, {} drops ({}), {} of {} bonds broken, S = {:.3e}, \
@@ -403,7 +427,8 @@ pub fn compress(args: CompressArgs) -> Result<(), Error> {
         Some(path) => Settings::from_file(path)?,
         None => args.settings,
     };
-    compress_into(&settings, &args.out, "compress").map(|_| ())
+    let advise = args.advise.then_some(args.advise_tolerance);
+    compress_into(&settings, &args.out, "compress", advise).map(|_| ())
 }
 
 /// One row of the sweep table.
@@ -470,7 +495,7 @@ fn sweep_rates(settings: &Settings, rates: &[f64], out: &Path) -> (Vec<LabelledC
             ..settings.clone()
         };
         let label = format!("{rate:.1e} 1/s");
-        let result = match compress_into(&settings, &out.join(format!("rate_{rate:.2e}")), &label) {
+        let result = match compress_into(&settings, &out.join(format!("rate_{rate:.2e}")), &label, None) {
             Ok(r) => r,
             Err(e) => {
                 eprintln!("{label}: left out of the sweep: {e}");

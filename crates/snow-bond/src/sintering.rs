@@ -183,6 +183,26 @@ impl HobbsMason {
     pub fn exponent(&self) -> f64 {
         self.n
     }
+
+    /// Exponent m of the grain radius.
+    pub fn grain_exponent(&self) -> f64 {
+        self.m
+    }
+
+    /// Neck radius (m) of a neck of radius `radius` (m) between grains of
+    /// radius `grain_radius` (m) after free sintering for `duration` (s) at
+    /// `temperature_k` (K): the closed form (xⁿ + B rⁿ⁻ᵐ t)^(1/n), bounded by
+    /// the largest neck ratio.
+    pub fn grown_radius(&self, radius: f64, grain_radius: f64, duration: f64, temperature_k: f64) -> f64 {
+        self.free_growth(radius, grain_radius, duration, temperature_k)
+            .clamp(radius, (self.max_ratio * grain_radius).max(radius))
+    }
+
+    /// (xⁿ + B(T) rⁿ⁻ᵐ t)^(1/n), unbounded, m.
+    fn free_growth(&self, radius: f64, grain_radius: f64, duration: f64, temperature_k: f64) -> f64 {
+        let b = self.rate(temperature_k);
+        (radius.powf(self.n) + b * grain_radius.powf(self.n - self.m) * duration).powf(1.0 / self.n)
+    }
 }
 
 impl SinteringLaw for HobbsMason {
@@ -196,9 +216,7 @@ impl SinteringLaw for HobbsMason {
         if neck.radius >= bound || dt <= 0.0 {
             return neck.radius;
         }
-        let r = neck.grain_radius;
-        let xn = neck.radius.powf(self.n) + self.rate(temperature_k) * r.powf(self.n - self.m) * dt;
-        let mut x = xn.powf(1.0 / self.n);
+        let mut x = self.free_growth(neck.radius, neck.grain_radius, dt, temperature_k);
         if let Some((creep, c_h)) = &self.pressure {
             if neck.compression > 0.0 && x > 0.0 {
                 let k = creep.exponent();

@@ -6,9 +6,10 @@
 //! through the engine's public view of its interactions ([`measure`]:
 //! the Love–Weber stress), scene files ([`scene`]), output
 //! ([`output`]: CSV, VTK, plots) and open calibration of the parameters
-//! the literature leaves open ([`calibrate`]), and studies of speed
-//! against accuracy ([`study`]). SI units throughout.
+//! the literature leaves open ([`calibrate`]), studies of speed against
+//! accuracy ([`study`]) and the model advisor ([`advisor`]). SI units throughout.
 
+pub mod advisor;
 pub mod calibrate;
 pub mod laws;
 pub mod measure;

@@ -1,0 +1,214 @@
+//! The model advisor: the cheapest model a compression test needs.
+//!
+//! From the scene alone (strain rate, final strain, temperature, grain
+//! size, neck ratio and strength), [`advise`] computes the numbers that
+//! decide which slow physics matters over the test, and switches off each
+//! law whose predicted effect on the result stays under a tolerance:
+//!
+//! - **creep**: the share of its stress that a neck loaded to its strength
+//!   σ_t relaxes over the test's physical duration T, by the closed form of
+//!   Glen relaxation, 1 − (1 + (n−1) E b σ_tⁿ⁻¹ T)^(−1/(n−1)) (with it the
+//!   Deborah number τ_r/T, τ_r = 1/(n E b σ_tⁿ⁻¹)). The neck at its strength
+//!   is the one that relaxes fastest, so this bounds every neck's share.
+//! - **sintering**: twice the relative growth of the sample's necks over T
+//!   by free sintering (Hobbs–Mason's closed form from the sample's neck
+//!   ratio): a neck's stiffness and strength go as its radius squared.
+//! - **bond formation**: a test shorter than the formation time forms no
+//!   bond at all, so the rule is switched off exactly.
+//!
+//! It also reports the inertial number at the test's time scale and the
+//! reference stress (the rig guards it during the run). What it switched
+//! off, and why, is in [`Advice::decisions`]; `snow-dem compress --advise`
+//! applies it and writes `advice.json` beside the summary. The advisor
+//! predicts; docs/accuracy.md reports what it saves and what it costs in
+//! accuracy on measured runs.
+
+use serde::Serialize;
+use snow_bond::creep::{relaxation_time, relaxed_stress, CreepLaw, ZERO_CELSIUS};
+use snow_core::error::check_half_open;
+use snow_core::ParamError;
+
+use crate::laws::Sintering;
+use crate::rig::compression::{inertial_number_at, time_scale_for, CompressionSpec};
+
+/// The tolerance of `snow-dem compress --advise` unless given: 2 % of the
+/// key result.
+pub const DEFAULT_TOLERANCE: f64 = 0.02;
+
+/// One law kept or switched off, and why.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Decision {
+    /// The law: `"creep"`, `"sintering"` or `"bond formation"`.
+    pub law: &'static str,
+    /// Whether the advised model keeps it.
+    pub kept: bool,
+    /// The reason, with the numbers.
+    pub why: String,
+}
+
+/// What the advisor found for a test, and the test it advises.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Advice {
+    /// Largest predicted change of the result, 1 (e.g. 0.02 = 2 %).
+    pub tolerance: f64,
+    /// Physical duration of the test, final strain over strain rate, s.
+    pub duration_s: f64,
+    /// Relaxation time of a neck at its strength, τ_r = 1/(n E b σ_tⁿ⁻¹), s.
+    pub relaxation_time_s: f64,
+    /// Deborah number of bond creep, τ_r / T.
+    pub creep_deborah: f64,
+    /// Share of its stress a neck at its strength relaxes over the test.
+    pub creep_relaxation: f64,
+    /// Relative growth of the sample's necks by free sintering over the test.
+    pub neck_growth: f64,
+    /// Time scale S of the test.
+    pub time_scale: f64,
+    /// Inertial number at S and the reference stress.
+    pub inertial_number: f64,
+    /// Each slow law, kept or switched off.
+    pub decisions: Vec<Decision>,
+    /// The advised test: `spec` with the laws switched off.
+    #[serde(skip)]
+    pub spec: CompressionSpec,
+}
+
+impl Advice {
+    /// The laws the advised model switched off.
+    pub fn switched_off(&self) -> impl Iterator<Item = &Decision> {
+        self.decisions.iter().filter(|d| !d.kept)
+    }
+}
+
+impl std::fmt::Display for Advice {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(
+            f,
+            "advice (tolerance {:.3} %): test of {:.4e} s, Deborah number of creep {:.3e}, inertial number {:.2e} at S = {:.4e}",
+            100.0 * self.tolerance,
+            self.duration_s,
+            self.creep_deborah,
+            self.inertial_number,
+            self.time_scale
+        )?;
+        for d in &self.decisions {
+            writeln!(
+                f,
+                "  {} {}: {}",
+                if d.kept { "keeps" } else { "switches off" },
+                d.law,
+                d.why
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// The advice for `spec` at `tolerance` (in (0, 1]), relative change of
+/// the key result (peak or plateau stress) that a switched-off law may
+/// cause.
+pub fn advise(spec: &CompressionSpec, tolerance: f64) -> Result<Advice, ParamError> {
+    check_half_open("advisor tolerance", tolerance, 0.0, 1.0, "1", "(0, 1]")?;
+    let laws = spec.snow_laws();
+    let duration = spec.final_strain / spec.strain_rate;
+    let temperature = ZERO_CELSIUS + spec.temperature_celsius;
+    let ice = laws.ice_creep()?;
+    let (modulus, n) = (laws.bond_youngs_modulus, ice.exponent());
+    let b = ice.uniaxial_coefficient(temperature);
+    let strength = spec.bond_strength;
+    let tau = relaxation_time(modulus, b, n, strength);
+    let relaxation = 1.0 - relaxed_stress(strength, modulus, b, n, duration) / strength;
+    let r = spec.sample.grain_radius;
+    let neck = spec.sample.bond_ratio * r;
+    let growth = match laws.sintering_law()? {
+        Some(law) => law.grown_radius(neck, r, duration, temperature) / neck - 1.0,
+        None => 0.0,
+    };
+    let mut advised = spec.clone();
+    let decisions = vec![
+        creep_decision(&mut advised, tolerance, relaxation, tau),
+        sintering_decision(&mut advised, tolerance, growth),
+        formation_decision(&mut advised, duration),
+    ];
+    let scale = time_scale_for(spec);
+    Ok(Advice {
+        tolerance,
+        duration_s: duration,
+        relaxation_time_s: tau,
+        creep_deborah: tau / duration,
+        creep_relaxation: relaxation,
+        neck_growth: growth,
+        time_scale: scale,
+        inertial_number: inertial_number_at(spec, scale, spec.strain_rate, spec.reference_stress),
+        decisions,
+        spec: advised,
+    })
+}
+
+fn percent(x: f64) -> String {
+    format!("{:.3} %", 100.0 * x)
+}
+
+/// Creep off if a neck at its strength relaxes less than `tolerance` of
+/// its stress (`relaxation`) over the test; `tau` its relaxation time, s.
+fn creep_decision(spec: &mut CompressionSpec, tolerance: f64, relaxation: f64, tau: f64) -> Decision {
+    if !spec.creep {
+        return off("creep", "off in the test as given".into());
+    }
+    let share = format!(
+        "a neck at its strength ({:.4e} Pa) relaxes {} of its stress over the test (τ_r = {tau:.3e} s)",
+        spec.bond_strength,
+        percent(relaxation)
+    );
+    if relaxation < tolerance {
+        spec.creep = false;
+        off("creep", format!("{share}, below the tolerance"))
+    } else {
+        kept("creep", share)
+    }
+}
+
+/// Sintering off if the necks' stiffness and strength grow by less than
+/// `tolerance` (twice the radius growth `growth`) over the test.
+fn sintering_decision(spec: &mut CompressionSpec, tolerance: f64, growth: f64) -> Decision {
+    if spec.sintering == Sintering::None {
+        return off("sintering", "off in the test as given".into());
+    }
+    let grows = format!(
+        "necks of r_b/r_g = {} grow {} over the test (stiffness and strength {})",
+        spec.sample.bond_ratio,
+        percent(growth),
+        percent(2.0 * growth)
+    );
+    if 2.0 * growth < tolerance {
+        spec.sintering = Sintering::None;
+        off("sintering", format!("{grows}, below the tolerance"))
+    } else {
+        kept("sintering", grows)
+    }
+}
+
+/// Bond formation off if the test (`duration`, s) is shorter than the
+/// formation time: exact, no bond could form.
+fn formation_decision(spec: &mut CompressionSpec, duration: f64) -> Decision {
+    if spec.formation_time <= 0.0 {
+        return off("bond formation", "off in the test as given".into());
+    }
+    let lasts = format!(
+        "the test lasts {duration:.3e} s, formation takes {:.3e} s",
+        spec.formation_time
+    );
+    if duration < spec.formation_time {
+        spec.formation_time = 0.0;
+        off("bond formation", format!("{lasts}: no bond can form"))
+    } else {
+        kept("bond formation", lasts)
+    }
+}
+
+fn off(law: &'static str, why: String) -> Decision {
+    Decision { law, kept: false, why }
+}
+
+fn kept(law: &'static str, why: String) -> Decision {
+    Decision { law, kept: true, why }
+}
