@@ -5,7 +5,7 @@
 use snow_lab::advisor::{advise, DEFAULT_TOLERANCE};
 use snow_lab::laws::{Sintering, CALIBRATED_NECK_STRENGTH};
 use snow_lab::rig::compression::{run, CompressionSpec};
-use snow_lab::sample::{Generator, SampleSpec};
+use snow_lab::sample::SampleSpec;
 
 const R_GAS: f64 = 8.314_462_618;
 const T: f64 = 273.15 - 2.0;
@@ -14,13 +14,7 @@ const T: f64 = 273.15 - 2.0;
 /// calibrated necks) at `rate` (1/s) to 0.3 %.
 fn reduced(rate: f64) -> CompressionSpec {
     CompressionSpec {
-        sample: SampleSpec {
-            diameter: 7.0e-3,
-            height: 14.0e-3,
-            bonds_per_grain: 4.5,
-            generator: Generator::deposition(),
-            ..SampleSpec::default()
-        },
+        sample: SampleSpec::reduced_grown(),
         strain_rate: rate,
         bond_strength: CALIBRATED_NECK_STRENGTH,
         final_strain: 0.003,

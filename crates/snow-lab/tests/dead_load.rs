@@ -8,18 +8,12 @@
 use snow_lab::laws::CALIBRATED_NECK_STRENGTH;
 use snow_lab::rig::compression::{CompressionSpec, Sintering, TimeScale};
 use snow_lab::rig::dead_load::{run_dead_load, DeadLoadResult, DeadLoadSpec};
-use snow_lab::sample::{Generator, SampleSpec};
+use snow_lab::sample::SampleSpec;
 
 fn settle(stress_pa: f64, creep: bool) -> DeadLoadResult {
     let spec = DeadLoadSpec {
         test: CompressionSpec {
-            sample: SampleSpec {
-                diameter: 7.0e-3,
-                height: 14.0e-3,
-                bonds_per_grain: 4.5,
-                generator: Generator::deposition(),
-                ..SampleSpec::default()
-            },
+            sample: SampleSpec::reduced_grown(),
             bond_strength: CALIBRATED_NECK_STRENGTH,
             creep,
             sintering: Sintering::None,

@@ -4,17 +4,11 @@
 
 use snow_lab::laws::CALIBRATED_NECK_STRENGTH;
 use snow_lab::rig::compression::{run, CompressionResult, CompressionSpec, Regime};
-use snow_lab::sample::{Generator, SampleSpec};
+use snow_lab::sample::SampleSpec;
 
 fn grown(strain_rate: f64) -> CompressionSpec {
     CompressionSpec {
-        sample: SampleSpec {
-            diameter: 7.0e-3,
-            height: 14.0e-3,
-            bonds_per_grain: 4.5,
-            generator: Generator::deposition(),
-            ..SampleSpec::default()
-        },
+        sample: SampleSpec::reduced_grown(),
         strain_rate,
         bond_strength: CALIBRATED_NECK_STRENGTH,
         final_strain: 0.003,

@@ -140,6 +140,22 @@ impl Default for SampleSpec {
     }
 }
 
+impl SampleSpec {
+    /// The reduced grown sample of the CI tests, the studies and the
+    /// advisor's tests: a 7 mm × 14 mm cylinder of the default snow
+    /// (408 kg/m³, grains of 0.5 mm, r_b/r_g = 0.3) grown by deposition
+    /// with 4.5 bonds per grain, about 460 grains.
+    pub fn reduced_grown() -> Self {
+        Self {
+            diameter: 7.0e-3,
+            height: 14.0e-3,
+            bonds_per_grain: 4.5,
+            generator: Generator::deposition(),
+            ..Self::default()
+        }
+    }
+}
+
 /// A distribution of grain radii about the median r.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]

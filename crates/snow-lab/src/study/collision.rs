@@ -16,10 +16,10 @@ use glam::DVec3;
 use snow_contact::normal::WaltonBraun;
 use snow_contact::{ContactModel, Frictionless};
 use snow_core::{Material, MaterialTable, ParticleSpec, Particles};
-use snow_integrate::{Integrator, SymplecticEuler, VelocityVerlet};
+use snow_integrate::Integrator;
 use snow_sim::{SimulationBuilder, TimeStep};
 
-use super::{relative_error, timed, timing, StudyError, StudyPoint, StudySize, StudyTable, DIVERGED_ERROR};
+use super::{integrator_sweep, relative_error, StudyError, StudySize, StudyTable};
 use crate::laws::SnowLaws;
 
 const NAME: &str = "collision-step";
@@ -32,20 +32,6 @@ struct Collision {
     duration_s: f64,
 }
 
-/// The integrators compared, with the names of their two curves.
-type Method = ([&'static str; 2], fn() -> Box<dyn Integrator>);
-
-fn methods() -> [Method; 2] {
-    [
-        (["velocity Verlet: restitution", "velocity Verlet: duration"], || {
-            Box::new(VelocityVerlet::new())
-        }),
-        (["symplectic Euler: restitution", "symplectic Euler: duration"], || {
-            Box::new(SymplecticEuler::new())
-        }),
-    ]
-}
-
 /// The study: time step from the critical step down to a hundredth of it.
 pub fn binary_collision(size: StudySize) -> Result<StudyTable, StudyError> {
     let fractions: &[f64] = match size {
@@ -56,27 +42,10 @@ pub fn binary_collision(size: StudySize) -> Result<StudyTable, StudyError> {
     let (k1, e) = (laws.contact_stiffness, laws.contact_restitution);
     let m_eff = 0.5 * Material::ICE.density * 4.0 / 3.0 * PI * RADIUS_M.powi(3);
     let duration = 0.5 * PI * (m_eff / k1).sqrt() * (1.0 + e);
-    let (reps, seconds) = timing(size);
-    let mut points = Vec::new();
-    for ([on_e, on_t], integrator) in methods() {
-        for &f in fractions {
-            let (run, wall_s) = timed(reps, seconds, || collide(integrator(), f, k1, e));
-            let c = run?;
-            for (method, error) in [
-                (on_e, relative_error(c.restitution, e)),
-                (on_t, relative_error(c.duration_s, duration)),
-            ] {
-                points.push(StudyPoint {
-                    method,
-                    setting: f,
-                    error: error.unwrap_or(DIVERGED_ERROR),
-                    diverged: error.is_none(),
-                    wall_s,
-                });
-            }
-        }
-    }
-    points.sort_by_key(|p| p.method);
+    let points = integrator_sweep(size, fractions, ["restitution", "duration"], |integrator, f| {
+        let c = collide(integrator, f, k1, e)?;
+        Ok([relative_error(c.restitution, e), relative_error(c.duration_s, duration)])
+    })?;
     Ok(StudyTable {
         name: NAME,
         setting: "time step / critical step",

@@ -54,7 +54,7 @@ pub fn creep_update(size: StudySize) -> Result<StudyTable, StudyError> {
             });
             let error = relative_error(stress, exact).filter(|e| *e < DIVERGED_ERROR);
             points.push(StudyPoint {
-                method,
+                method: method.into(),
                 setting: h,
                 error: error.unwrap_or(DIVERGED_ERROR),
                 diverged: error.is_none(),

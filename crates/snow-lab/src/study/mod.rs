@@ -11,17 +11,20 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use snow_integrate::{Integrator, SymplecticEuler, VelocityVerlet};
 use thiserror::Error;
 
 use crate::output::plot::{write_png, write_svg, Curve, Figure, PlotError};
 
 mod collision;
 mod creep_update;
+mod resolution;
 mod rotation;
 mod time_scale;
 
 pub use collision::binary_collision;
 pub use creep_update::creep_update;
+pub use resolution::resolution;
 pub use rotation::rotation;
 pub use time_scale::time_scale;
 
@@ -41,8 +44,9 @@ pub enum StudySize {
 /// One run of a study: a method at a setting.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StudyPoint {
-    /// The method, e.g. `"velocity Verlet"`.
-    pub method: &'static str,
+    /// The method, e.g. `"velocity Verlet"` (with the quantity after a
+    /// colon where a study draws two curves per method).
+    pub method: String,
     /// The setting, in the study's [`StudyTable::setting`] unit.
     pub setting: f64,
     /// Relative error of the key result against its closed form (1 =
@@ -110,6 +114,11 @@ pub const STUDIES: &[Study] = &[
         summary: "grown sample at 4e-2 1/s to 0.3 %: stress-strain curve against time scaling S and density scaling D, against a run at S = D = 1",
         run: time_scale,
     },
+    Study {
+        name: "resolution",
+        summary: "grown samples 10 to 40 grains across at 4e-2 1/s to 0.3 %: peak stress against the widest sample",
+        run: resolution,
+    },
 ];
 
 /// Why a study did not run or was not written.
@@ -172,6 +181,50 @@ pub(crate) fn timed<T>(min_reps: u32, min_seconds: f64, mut once: impl FnMut() -
     }
 }
 
+/// A scheme a study compares: its name and how to make it.
+type Scheme = (&'static str, fn() -> Box<dyn Integrator>);
+
+/// Velocity Verlet and symplectic Euler, the schemes the time-step
+/// studies compare.
+fn integrators() -> [Scheme; 2] {
+    [
+        ("velocity Verlet", || Box::new(VelocityVerlet::new())),
+        ("symplectic Euler", || Box::new(SymplecticEuler::new())),
+    ]
+}
+
+/// A time-step study: `once(integrator, fraction)` runs the scene with
+/// each scheme of [`integrators`] at each `fraction` of the critical step
+/// and gives the errors of its two `quantities` (`None`: diverged), timed
+/// as [`timing`] says for `size`. One curve per scheme and quantity,
+/// named `"scheme: quantity"`, sorted by name.
+pub(crate) fn integrator_sweep(
+    size: StudySize,
+    fractions: &[f64],
+    quantities: [&str; 2],
+    once: impl Fn(Box<dyn Integrator>, f64) -> Result<[Option<f64>; 2], StudyError>,
+) -> Result<Vec<StudyPoint>, StudyError> {
+    let (reps, seconds) = timing(size);
+    let mut points = Vec::new();
+    for (scheme, integrator) in integrators() {
+        for &f in fractions {
+            let (errors, wall_s) = timed(reps, seconds, || once(integrator(), f));
+            for (quantity, error) in quantities.iter().zip(errors?) {
+                let error = error.filter(|e| *e < DIVERGED_ERROR);
+                points.push(StudyPoint {
+                    method: format!("{scheme}: {quantity}"),
+                    setting: f,
+                    error: error.unwrap_or(DIVERGED_ERROR),
+                    diverged: error.is_none(),
+                    wall_s,
+                });
+            }
+        }
+    }
+    points.sort_by(|a, b| a.method.cmp(&b.method));
+    Ok(points)
+}
+
 /// The repetitions and least wall time of each point for a study of
 /// `size`: (1, 0 s) reduced, (3, 0.05 s) full.
 pub(crate) fn timing(size: StudySize) -> (u32, f64) {
@@ -200,7 +253,7 @@ pub fn write(table: &StudyTable, dir: &Path) -> Result<(), StudyError> {
         ));
     }
     std::fs::write(&csv, text).map_err(|e| failed(&csv, &e))?;
-    let mut methods: Vec<&'static str> = table.points.iter().map(|p| p.method).collect();
+    let mut methods: Vec<&str> = table.points.iter().map(|p| p.method.as_str()).collect();
     methods.dedup();
     let curves: Vec<Curve<'_>> = methods
         .iter()

@@ -20,28 +20,14 @@ use snow_bond::{BeamBond, BondModel};
 use snow_contact::normal::WaltonBraun;
 use snow_contact::{ContactModel, Frictionless};
 use snow_core::{Material, MaterialTable, ParticleSpec, Particles};
-use snow_integrate::{Integrator, SymplecticEuler, VelocityVerlet};
+use snow_integrate::{Integrator, VelocityVerlet};
 use snow_sim::{Simulation, SimulationBuilder, TimeStep};
 
-use super::{relative_error, timed, timing, StudyError, StudyPoint, StudySize, StudyTable, DIVERGED_ERROR};
+use super::{integrator_sweep, relative_error, StudyError, StudySize, StudyTable};
 
 const NAME: &str = "rotation";
 const RADIUS_M: f64 = 0.5e-3;
 const SPIN_RAD_S: f64 = 1000.0;
-
-/// The integrators compared, with the names of their two curves.
-type Method = ([&'static str; 2], fn() -> Box<dyn Integrator>);
-
-fn methods() -> [Method; 2] {
-    [
-        (["velocity Verlet: energy", "velocity Verlet: orientation"], || {
-            Box::new(VelocityVerlet::new())
-        }),
-        (["symplectic Euler: energy", "symplectic Euler: orientation"], || {
-            Box::new(SymplecticEuler::new())
-        }),
-    ]
-}
 
 /// The study: time step from the critical step down to a fiftieth of it.
 pub fn rotation(size: StudySize) -> Result<StudyTable, StudyError> {
@@ -49,32 +35,16 @@ pub fn rotation(size: StudySize) -> Result<StudyTable, StudyError> {
         StudySize::Full => &[1.0, 0.5, 0.2, 0.1, 0.05, 0.02],
         StudySize::Reduced => &[0.5, 0.1],
     };
-    let (reps, seconds) = timing(size);
     let finest = fractions[fractions.len() - 1] / 10.0;
     let (_, reference) = spin(Box::new(VelocityVerlet::new()), finest)?;
     let reference = reference.ok_or_else(|| StudyError::Scene {
         study: NAME,
         reason: format!("the reference run at {finest} of the critical step stopped"),
     })?;
-    let mut points = Vec::new();
-    for ([on_energy, on_orientation], integrator) in methods() {
-        for &f in fractions {
-            let (run, wall_s) = timed(reps, seconds, || spin(integrator(), f));
-            let (energy, q) = run?;
-            let angle = q.map(|q| rotation_angle(q, reference) / (2.0 * PI));
-            for (method, error) in [(on_energy, energy), (on_orientation, angle)] {
-                let error = error.filter(|e| *e < DIVERGED_ERROR);
-                points.push(StudyPoint {
-                    method,
-                    setting: f,
-                    error: error.unwrap_or(DIVERGED_ERROR),
-                    diverged: error.is_none(),
-                    wall_s,
-                });
-            }
-        }
-    }
-    points.sort_by_key(|p| p.method);
+    let points = integrator_sweep(size, fractions, ["energy", "orientation"], |integrator, f| {
+        let (energy, q) = spin(integrator, f)?;
+        Ok([energy, q.map(|q| rotation_angle(q, reference) / (2.0 * PI))])
+    })?;
     Ok(StudyTable {
         name: NAME,
         setting: "time step / critical step",

@@ -16,7 +16,7 @@
 
 use crate::laws::CALIBRATED_NECK_STRENGTH;
 use crate::rig::compression::{run, CompressionSpec, OnInertia, TimeScale};
-use crate::sample::{Generator, SampleSpec};
+use crate::sample::SampleSpec;
 
 use super::{StudyError, StudyPoint, StudySize, StudyTable};
 
@@ -25,13 +25,7 @@ const NAME: &str = "time-scale";
 /// The test at time scale `s` and density scaling `d`.
 fn spec(s: f64, d: f64) -> CompressionSpec {
     CompressionSpec {
-        sample: SampleSpec {
-            diameter: 7.0e-3,
-            height: 14.0e-3,
-            bonds_per_grain: 4.5,
-            generator: Generator::deposition(),
-            ..SampleSpec::default()
-        },
+        sample: SampleSpec::reduced_grown(),
         strain_rate: 4e-2,
         bond_strength: CALIBRATED_NECK_STRENGTH,
         final_strain: 0.003,
@@ -81,7 +75,7 @@ pub fn time_scale(size: StudySize) -> Result<StudyTable, StudyError> {
                 .fold(0.0, f64::max)
                 / peak;
             points.push(StudyPoint {
-                method,
+                method: method.into(),
                 setting: f,
                 error,
                 diverged: !error.is_finite(),
