@@ -25,7 +25,7 @@
 
 use serde::Serialize;
 use snow_bond::creep::{relaxation_time, relaxed_stress, CreepLaw, ZERO_CELSIUS};
-use snow_core::error::check_half_open;
+use snow_core::error::{check_half_open, check_positive};
 use snow_core::ParamError;
 
 use crate::laws::Sintering;
@@ -105,9 +105,15 @@ impl std::fmt::Display for Advice {
 
 /// The advice for `spec` at `tolerance` (in (0, 1]), relative change of
 /// the key result (peak or plateau stress) that a switched-off law may
-/// cause.
+/// cause. A spec whose strain rate, final strain, neck strength, grain
+/// radius or neck ratio is out of range is refused, naming the field.
 pub fn advise(spec: &CompressionSpec, tolerance: f64) -> Result<Advice, ParamError> {
     check_half_open("advisor tolerance", tolerance, 0.0, 1.0, "1", "(0, 1]")?;
+    check_positive("strain rate", spec.strain_rate, "1/s")?;
+    check_half_open("final strain", spec.final_strain, 0.0, 0.9, "1", "(0, 0.9]")?;
+    check_positive("bond strength", spec.bond_strength, "Pa")?;
+    check_positive("grain radius", spec.sample.grain_radius, "m")?;
+    check_positive("bond radius / grain radius", spec.sample.bond_ratio, "1")?;
     let laws = spec.snow_laws();
     let duration = spec.final_strain / spec.strain_rate;
     let temperature = ZERO_CELSIUS + spec.temperature_celsius;

@@ -74,6 +74,7 @@ fn the_advisor_s_numbers_are_the_closed_forms() {
 /// shorter than the formation time; creep off when a neck at its strength
 /// relaxes less than the tolerance (a tolerance just above or below the
 /// relaxation flips it); sintering off when twice the growth is below it.
+/// A tolerance outside (0, 1] and a still platen are refused.
 #[test]
 fn each_law_is_switched_off_exactly_below_its_threshold() {
     let fast = reduced(4e-2);
@@ -104,6 +105,12 @@ fn each_law_is_switched_off_exactly_below_its_threshold() {
     }
     let e = advise(&slow, f64::NAN).expect_err("refused").to_string();
     assert!(e.contains("advisor tolerance") && e.contains("NaN"), "{e}");
+    let still = CompressionSpec {
+        strain_rate: 0.0,
+        ..slow
+    };
+    let e = advise(&still, DEFAULT_TOLERANCE).expect_err("refused").to_string();
+    assert!(e.contains("strain rate"), "{e}");
 }
 
 /// On the reduced fast brittle scene (4e-2 1/s) and the reduced slow
