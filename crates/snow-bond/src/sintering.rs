@@ -184,11 +184,6 @@ impl HobbsMason {
         self.n
     }
 
-    /// Exponent m of the grain radius.
-    pub fn grain_exponent(&self) -> f64 {
-        self.m
-    }
-
     /// Neck radius (m) of a neck of radius `radius` (m) between grains of
     /// radius `grain_radius` (m) after free sintering for `duration` (s) at
     /// `temperature_k` (K): the closed form (xⁿ + B rⁿ⁻ᵐ t)^(1/n), bounded by

@@ -13,7 +13,6 @@
 use std::f64::consts::PI;
 
 use glam::DVec3;
-use snow_contact::normal::WaltonBraun;
 use snow_contact::{ContactModel, Frictionless};
 use snow_core::{Material, MaterialTable, ParticleSpec, Particles};
 use snow_integrate::Integrator;
@@ -43,7 +42,7 @@ pub fn binary_collision(size: StudySize) -> Result<StudyTable, StudyError> {
     let m_eff = 0.5 * Material::ICE.density * 4.0 / 3.0 * PI * RADIUS_M.powi(3);
     let duration = 0.5 * PI * (m_eff / k1).sqrt() * (1.0 + e);
     let points = integrator_sweep(size, fractions, ["restitution", "duration"], |integrator, f| {
-        let c = collide(integrator, f, k1, e)?;
+        let c = collide(integrator, f, &laws)?;
         Ok([relative_error(c.restitution, e), relative_error(c.duration_s, duration)])
     })?;
     Ok(StudyTable {
@@ -55,8 +54,9 @@ pub fn binary_collision(size: StudySize) -> Result<StudyTable, StudyError> {
     })
 }
 
-/// One collision with `integrator` at `fraction` of the critical step.
-fn collide(integrator: Box<dyn Integrator>, fraction: f64, k1: f64, e: f64) -> Result<Collision, StudyError> {
+/// One collision with `integrator` at `fraction` of the critical step,
+/// under the normal law of `laws`.
+fn collide(integrator: Box<dyn Integrator>, fraction: f64, laws: &SnowLaws) -> Result<Collision, StudyError> {
     let scene = |reason: String| StudyError::Scene { study: NAME, reason };
     let materials = MaterialTable::single(Material::ICE).map_err(|e| scene(e.to_string()))?;
     let mut p = Particles::new();
@@ -65,7 +65,7 @@ fn collide(integrator: Box<dyn Integrator>, fraction: f64, k1: f64, e: f64) -> R
         let spec = ParticleSpec::new(DVec3::new(x, 0.0, 0.0), RADIUS_M).with_velocity(DVec3::new(v, 0.0, 0.0));
         p.add(spec, &materials).map_err(|e| scene(e.to_string()))?;
     }
-    let law = WaltonBraun::from_restitution(k1, e).map_err(|e| scene(e.to_string()))?;
+    let law = laws.normal().map_err(|e| scene(e.to_string()))?;
     let mut sim = SimulationBuilder::new(p, materials, ContactModel::new(Box::new(law), Box::new(Frictionless)))
         .integrator(integrator)
         .time_step(TimeStep::Auto { safety: fraction })

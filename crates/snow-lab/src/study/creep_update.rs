@@ -13,10 +13,10 @@
 //! 10,000 such bonds, a sample's worth, so that its wall time is
 //! measurable.
 
-use snow_bond::creep::{maxwell_step, relaxation_time, CreepLaw, CreepScheme, GlenCreep, ZERO_CELSIUS};
+use snow_bond::creep::{maxwell_step, relaxation_time, relaxed_stress, CreepLaw, CreepScheme, GlenCreep, ZERO_CELSIUS};
 use snow_core::Material;
 
-use super::{relative_error, timed, timing, StudyError, StudyPoint, StudySize, StudyTable, DIVERGED_ERROR};
+use super::{relative_error, timed, timing, StudyError, StudyPoint, StudySize, StudyTable};
 
 const START_PA: f64 = 1.0e6;
 const BONDS: usize = 10_000;
@@ -29,11 +29,11 @@ pub fn creep_update(size: StudySize) -> Result<StudyTable, StudyError> {
         StudySize::Reduced => &[0.1, 5.0],
     };
     let modulus = Material::ICE.youngs_modulus;
-    let n = 3.0;
-    let b = GlenCreep::cuffey_paterson().uniaxial_coefficient(ZERO_CELSIUS - 2.0);
+    let ice = GlenCreep::cuffey_paterson();
+    let (n, b) = (ice.exponent(), ice.uniaxial_coefficient(ZERO_CELSIUS - 2.0));
     let tau = relaxation_time(modulus, b, n, START_PA);
     let t_end = DURATION_TAU * tau;
-    let exact = START_PA * (1.0 + (n - 1.0) * modulus * b * START_PA.powf(n - 1.0) * t_end).powf(-1.0 / (n - 1.0));
+    let exact = relaxed_stress(START_PA, modulus, b, n, t_end);
     let (reps, seconds) = timing(size);
     let mut points = Vec::new();
     for (method, scheme) in [
@@ -52,14 +52,7 @@ pub fn creep_update(size: StudySize) -> Result<StudyTable, StudyError> {
                 }
                 bonds[BONDS - 1]
             });
-            let error = relative_error(stress, exact).filter(|e| *e < DIVERGED_ERROR);
-            points.push(StudyPoint {
-                method: method.into(),
-                setting: h,
-                error: error.unwrap_or(DIVERGED_ERROR),
-                diverged: error.is_none(),
-                wall_s,
-            });
+            points.push(StudyPoint::measured(method, h, relative_error(stress, exact), wall_s));
         }
     }
     Ok(StudyTable {

@@ -73,10 +73,25 @@ pub struct StudyTable {
     pub points: Vec<StudyPoint>,
 }
 
+impl StudyPoint {
+    /// The run of `method` at `setting` that took `wall_s` (s) and gave
+    /// `error`; `None`, or an error of [`DIVERGED_ERROR`] or more, is a run
+    /// that diverged.
+    pub fn measured(method: impl Into<String>, setting: f64, error: Option<f64>, wall_s: f64) -> Self {
+        let error = error.filter(|e| *e < DIVERGED_ERROR);
+        Self {
+            method: method.into(),
+            setting,
+            error: error.unwrap_or(DIVERGED_ERROR),
+            diverged: error.is_none(),
+            wall_s,
+        }
+    }
+}
+
 impl StudyTable {
     /// The points of `method`, in the order they were run.
-    pub fn of(&self, method: &str) -> impl Iterator<Item = &StudyPoint> + '_ {
-        let method = method.to_string();
+    pub fn of<'a>(&'a self, method: &'a str) -> impl Iterator<Item = &'a StudyPoint> + 'a {
         self.points.iter().filter(move |p| p.method == method)
     }
 }
@@ -210,14 +225,7 @@ pub(crate) fn integrator_sweep(
         for &f in fractions {
             let (errors, wall_s) = timed(reps, seconds, || once(integrator(), f));
             for (quantity, error) in quantities.iter().zip(errors?) {
-                let error = error.filter(|e| *e < DIVERGED_ERROR);
-                points.push(StudyPoint {
-                    method: format!("{scheme}: {quantity}"),
-                    setting: f,
-                    error: error.unwrap_or(DIVERGED_ERROR),
-                    diverged: error.is_none(),
-                    wall_s,
-                });
+                points.push(StudyPoint::measured(format!("{scheme}: {quantity}"), f, error, wall_s));
             }
         }
     }
@@ -236,8 +244,7 @@ pub(crate) fn timing(size: StudySize) -> (u32, f64) {
 
 /// Writes `table` into `dir` (created if missing): `study.csv` with one
 /// row per run (method, setting, relative error, diverged, wall seconds
-/// of one run) and the
-/// chart `study.svg`/`study.png`.
+/// of one run) and the chart `study.svg`/`study.png`.
 pub fn write(table: &StudyTable, dir: &Path) -> Result<(), StudyError> {
     let failed = |path: &Path, e: &dyn std::fmt::Display| StudyError::Write {
         path: path.to_path_buf(),

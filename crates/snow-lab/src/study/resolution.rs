@@ -2,7 +2,7 @@
 //!
 //! Grown samples of the default snow (408 kg/m³, grains of 0.5 mm,
 //! N_b 4.5, calibrated necks, height twice the diameter) with 10 to 40
-//! grains across their diameter (about 150 to 9,700 grains) are
+//! grains across their diameter (about 150 to 10,700 grains) are
 //! compressed at 4e-2 1/s to 0.3 %, through their brittle peak. The error
 //! of a sample is the relative difference of its peak stress from that of
 //! the largest sample: where it flattens, the macroscopic answer has
@@ -10,26 +10,22 @@
 
 use crate::laws::CALIBRATED_NECK_STRENGTH;
 use crate::rig::compression::{run, CompressionSpec};
-use crate::sample::{Generator, SampleSpec};
+use crate::sample::SampleSpec;
 
-use super::{relative_error, StudyError, StudyPoint, StudySize, StudyTable, DIVERGED_ERROR};
+use super::{relative_error, StudyError, StudyPoint, StudySize, StudyTable};
 
 const NAME: &str = "resolution";
 
 /// The peak stress (Pa) and wall time (s) of the sample `across` grain
 /// diameters wide.
 fn peak(across: f64) -> Result<(f64, f64), StudyError> {
-    let sample = SampleSpec {
-        bonds_per_grain: 4.5,
-        generator: Generator::deposition(),
-        ..SampleSpec::default()
-    };
-    let diameter = across * 2.0 * sample.grain_radius;
+    let grown = SampleSpec::reduced_grown();
+    let diameter = across * 2.0 * grown.grain_radius;
     let spec = CompressionSpec {
         sample: SampleSpec {
             diameter,
             height: 2.0 * diameter,
-            ..sample
+            ..grown
         },
         strain_rate: 4e-2,
         bond_strength: CALIBRATED_NECK_STRENGTH,
@@ -55,14 +51,7 @@ pub fn resolution(size: StudySize) -> Result<StudyTable, StudyError> {
         .iter()
         .zip(&runs)
         .map(|(&n, &(p, wall_s))| {
-            let error = relative_error(p, reference);
-            StudyPoint {
-                method: "grown sample, 4e-2 1/s".into(),
-                setting: n,
-                error: error.unwrap_or(DIVERGED_ERROR),
-                diverged: error.is_none(),
-                wall_s,
-            }
+            StudyPoint::measured("grown sample, 4e-2 1/s", n, relative_error(p, reference), wall_s)
         })
         .collect();
     Ok(StudyTable {

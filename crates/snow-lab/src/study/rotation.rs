@@ -17,13 +17,13 @@ use std::f64::consts::PI;
 
 use glam::{DQuat, DVec3};
 use snow_bond::{BeamBond, BondModel};
-use snow_contact::normal::WaltonBraun;
 use snow_contact::{ContactModel, Frictionless};
 use snow_core::{Material, MaterialTable, ParticleSpec, Particles};
 use snow_integrate::{Integrator, VelocityVerlet};
 use snow_sim::{Simulation, SimulationBuilder, TimeStep};
 
 use super::{integrator_sweep, relative_error, StudyError, StudySize, StudyTable};
+use crate::laws::SnowLaws;
 
 const NAME: &str = "rotation";
 const RADIUS_M: f64 = 0.5e-3;
@@ -35,14 +35,15 @@ pub fn rotation(size: StudySize) -> Result<StudyTable, StudyError> {
         StudySize::Full => &[1.0, 0.5, 0.2, 0.1, 0.05, 0.02],
         StudySize::Reduced => &[0.5, 0.1],
     };
+    let critical = pair(Box::new(VelocityVerlet::new()), TimeStep::Auto { safety: 1.0 })?.critical_dt();
     let finest = fractions[fractions.len() - 1] / 10.0;
-    let (_, reference) = spin(Box::new(VelocityVerlet::new()), finest)?;
+    let (_, reference) = spin(Box::new(VelocityVerlet::new()), finest * critical)?;
     let reference = reference.ok_or_else(|| StudyError::Scene {
         study: NAME,
         reason: format!("the reference run at {finest} of the critical step stopped"),
     })?;
     let points = integrator_sweep(size, fractions, ["energy", "orientation"], |integrator, f| {
-        let (energy, q) = spin(integrator, f)?;
+        let (energy, q) = spin(integrator, f * critical)?;
         Ok([energy, q.map(|q| rotation_angle(q, reference) / (2.0 * PI))])
     })?;
     Ok(StudyTable {
@@ -54,14 +55,13 @@ pub fn rotation(size: StudySize) -> Result<StudyTable, StudyError> {
     })
 }
 
-/// One revolution with `integrator` at (just under) `fraction` of the
-/// critical step, the revolution being a whole number of steps: the
-/// energy drift and the first grain's orientation at the end, or `None`
-/// for a run that stopped or went non-finite.
-fn spin(integrator: Box<dyn Integrator>, fraction: f64) -> Result<(Option<f64>, Option<DQuat>), StudyError> {
+/// One revolution with `integrator` at a step of (just under) `dt` (s),
+/// the revolution being a whole number of steps: the energy drift and the
+/// first grain's orientation at the end, or `None` for a run that stopped
+/// or went non-finite.
+fn spin(integrator: Box<dyn Integrator>, dt: f64) -> Result<(Option<f64>, Option<DQuat>), StudyError> {
     let period = 2.0 * PI / SPIN_RAD_S;
-    let critical = pair(Box::new(VelocityVerlet::new()), TimeStep::Auto { safety: 1.0 })?.critical_dt();
-    let steps = (period / (fraction * critical)).ceil() as u64;
+    let steps = (period / dt).ceil() as u64;
     let mut sim = pair(integrator, TimeStep::Fixed(period / steps as f64))?;
     let e0 = sim.energies().mechanical();
     let mut drift: f64 = 0.0;
@@ -88,7 +88,7 @@ fn pair(integrator: Box<dyn Integrator>, step: TimeStep) -> Result<Simulation, S
             .with_angular_velocity(SPIN_RAD_S * axis);
         p.add(spec, &materials).map_err(|e| scene(e.to_string()))?;
     }
-    let contact = WaltonBraun::from_restitution(2.0e5, 0.5).map_err(|e| scene(e.to_string()))?;
+    let contact = SnowLaws::default().normal().map_err(|e| scene(e.to_string()))?;
     SimulationBuilder::new(
         p,
         materials,

@@ -74,13 +74,12 @@ pub fn time_scale(size: StudySize) -> Result<StudyTable, StudyError> {
                 .map(|(a, b)| (a - b).abs())
                 .fold(0.0, f64::max)
                 / peak;
-            points.push(StudyPoint {
-                method: method.into(),
-                setting: f,
-                error,
-                diverged: !error.is_finite(),
+            points.push(StudyPoint::measured(
+                method,
+                f,
+                error.is_finite().then_some(error),
                 wall_s,
-            });
+            ));
         }
     }
     Ok(StudyTable {
