@@ -89,6 +89,12 @@ pub struct Settings {
     /// Density scaling f >= 1: grain masses times f^2 (time step times f, inertial number times f).
     #[arg(long, default_value_t = 1.0)]
     pub density_scaling: f64,
+    /// Time step as a fraction of the critical step of the stiffest single spring, in (0, 1].
+    #[arg(long, default_value_t = snow_dem::lab::rig::compression::TIME_STEP_SAFETY)]
+    pub time_step_safety: f64,
+    /// Steps between two looks at the slow laws (creep, sintering, bond formation), >= 1.
+    #[arg(long, default_value_t = 1)]
+    pub slow_law_interval: u64,
     /// Seed of the sample.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -231,6 +237,8 @@ impl Settings {
             platen_layer: self.platen_layer,
             creep_enhancement: self.creep_enhancement,
             density_scaling: self.density_scaling,
+            time_step_safety: self.time_step_safety,
+            slow_law_interval: self.slow_law_interval,
             sintering: self.sintering,
             formation_time: self.formation_time,
             formation_sinters: self.formation_sinters,

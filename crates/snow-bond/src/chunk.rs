@@ -33,6 +33,9 @@ pub struct CreepPass<'a> {
     pub scheme: CreepScheme,
     /// Young's and shear modulus of the bond law (E, G), Pa.
     pub moduli: (f64, f64),
+    /// Scaled time since the last creep pass, s: the step's
+    /// [`StepContext::rate_dt`] when creep is looked at every step.
+    pub elapsed: f64,
 }
 
 /// The slow laws one pass applies, decided once per pass by the engine.
@@ -312,7 +315,7 @@ fn creep_chunk(
 ) {
     let (youngs, shear) = creep.moduli;
     let flow = BondFlow::of(creep.law, ctx.environment.temperature_k());
-    let rate_dt = ctx.rate_dt();
+    let elapsed = creep.elapsed;
     let width = chunk.creep_width;
     let state_of = |b: usize| b * width..(b + 1) * width;
     let ChunkScratch {
@@ -325,7 +328,7 @@ fn creep_chunk(
     let pending = &mut *chunk.pending_creep;
     due.clear();
     for (b, (t, bond)) in pending.iter_mut().zip(chunk.bonds).enumerate() {
-        *t += rate_dt;
+        *t += elapsed;
         let stresses = signed_creep_stress(loads, b, bond);
         let state = &chunk.creep_state[state_of(b)];
         if flow.progress_of(stresses, creep.moduli, *t, state) >= SLOW_STEP {

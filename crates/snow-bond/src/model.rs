@@ -1,5 +1,7 @@
 //! The composition of a simulation's bond laws.
 
+use snow_core::ParamError;
+
 use crate::creep;
 use crate::{BondFormation, BondLaw, RuptureCriterion, SinteringLaw, Unbreakable};
 
@@ -12,6 +14,7 @@ pub struct BondModel {
     formation: Option<Box<dyn BondFormation>>,
     sintering: Option<Box<dyn SinteringLaw>>,
     creep: Option<(Box<dyn creep::CreepLaw>, creep::CreepScheme)>,
+    slow_interval: u64,
 }
 
 impl BondModel {
@@ -23,7 +26,32 @@ impl BondModel {
             formation: None,
             sintering: None,
             creep: None,
+            slow_interval: 1,
         }
+    }
+
+    /// The same model with its slow laws (creep, sintering, bond
+    /// formation) looked at every `steps`-th step instead of every step
+    /// (default 1): a law that is due then acts over the whole time since
+    /// it last acted, so no time is lost, but its effect lags by up to
+    /// `steps` − 1 steps. The `slow-laws` study measures what a larger
+    /// interval saves and costs. Refused unless `steps` ≥ 1.
+    pub fn with_slow_interval(mut self, steps: u64) -> Result<Self, ParamError> {
+        if steps == 0 {
+            return Err(ParamError::OutOfRange {
+                field: "slow-law interval",
+                value: 0.0,
+                unit: "steps",
+                valid: "[1, inf), an integer",
+            });
+        }
+        self.slow_interval = steps;
+        Ok(self)
+    }
+
+    /// Steps between two looks at the slow laws (≥ 1).
+    pub fn slow_interval(&self) -> u64 {
+        self.slow_interval
     }
 
     /// The same model with bonds that creep by `law`, advanced by `scheme`

@@ -20,6 +20,19 @@ const E: f64 = 9.0e9;
 /// Two bonded grains driven kinematically (both prescribed): grain 1 moves
 /// at `v` and the two spin at ∓`w`, at `celsius` with time scale `scale`.
 fn driven(v: DVec3, w: DVec3, celsius: f64, scale: f64, scheme: CreepScheme, dt: f64) -> Simulation {
+    driven_every(v, w, celsius, scale, scheme, dt, 1)
+}
+
+/// [`driven`], with creep looked at every `interval`-th step.
+fn driven_every(
+    v: DVec3,
+    w: DVec3,
+    celsius: f64,
+    scale: f64,
+    scheme: CreepScheme,
+    dt: f64,
+    interval: u64,
+) -> Simulation {
     let materials = MaterialTable::single(Material::ICE).expect("valid");
     let mut p = Particles::new();
     let specs = [
@@ -32,7 +45,12 @@ fn driven(v: DVec3, w: DVec3, celsius: f64, scale: f64, scheme: CreepScheme, dt:
         p.add(s.with_motion(MotionKind::Prescribed), &materials).expect("valid");
     }
     SimulationBuilder::new(p, materials, bonded_contact())
-        .bonds(BondModel::new(Box::new(BeamBond::ice())).with_creep(Box::new(GlenCreep::cuffey_paterson()), scheme))
+        .bonds(
+            BondModel::new(Box::new(BeamBond::ice()))
+                .with_creep(Box::new(GlenCreep::cuffey_paterson()), scheme)
+                .with_slow_interval(interval)
+                .expect("valid interval"),
+        )
         .bond_touching(1.01, RB / R)
         .environment(Environment::celsius(celsius, scale).expect("valid"))
         .time_step(TimeStep::Fixed(dt))
@@ -148,6 +166,43 @@ fn a_held_bond_relaxes_as_the_maxwell_glen_solution() {
         assert!(rel(got, want) < 0.01, "t = {decade} tau: {got:e} vs {want:e}");
     }
     assert!(first < sigma0);
+}
+
+/// Creep looked at every tenth step loses no time: held at a fixed
+/// stretch, with S Δt = τ_r(σ₀)/1000 (a look every τ_r/100), the stress
+/// after each look follows the Glen solution within 1 % over three
+/// decades, as at every step. A look that relaxed only over its own step
+/// would leave the stress near σ₀ (a tenth of the relaxed time).
+#[test]
+fn creep_looked_at_every_tenth_step_relaxes_as_the_glen_solution() {
+    let ice = GlenCreep::cuffey_paterson();
+    let b = ice.uniaxial_coefficient(ZERO_CELSIUS - 10.0);
+    let sigma0 = 2.0e6;
+    let tau = relaxation_time(E, b, 3.0, sigma0);
+    let dt = 1e-7;
+    let scale = tau / 1000.0 / dt;
+    let stretch = sigma0 / E * L;
+    let mut sim = driven_every(
+        DVec3::new(stretch / dt, 0.0, 0.0),
+        DVec3::ZERO,
+        -10.0,
+        scale,
+        CreepScheme::BackwardEuler,
+        dt,
+        10,
+    );
+    sim.step().expect("stable");
+    let j = idx(&sim, 1);
+    sim.particles_mut().velocity[j] = DVec3::ZERO;
+    for decade in [1.0, 10.0, 100.0, 1000.0] {
+        let looks = (decade * 100.0) as u64;
+        sim.run(10 * looks - sim.step_count()).expect("stable");
+        let elapsed = scale * dt * sim.step_count() as f64;
+        let got = sim.bond_stresses()[0].tensile;
+        let want = relaxed_stress(sigma0, E, b, 3.0, elapsed);
+        eprintln!("t = {decade} tau, every 10th step: {got:e} vs {want:e} Pa");
+        assert!(rel(got, want) < 0.01, "t = {decade} tau: {got:e} vs {want:e}");
+    }
 }
 
 /// A free grain held by a creeping bond against a constant pull: backward

@@ -3,7 +3,7 @@
 
 use super::*;
 
-/// Scaled time accumulated since sintering was last applied.
+/// The clocks of the slow laws.
 ///
 /// Creep and sintering are slow against the step: they are applied only
 /// once their effect has grown to [`SLOW_STEP`] (backward-Euler creep and
@@ -11,26 +11,45 @@ use super::*;
 /// their cost off the steps in which they would change nothing. Creep
 /// keeps a clock per bond (the store's pending creep time), because its
 /// rate varies as σ^(n−1) from bond to bond; sintering one clock for the
-/// thinnest neck.
+/// thinnest neck. Both are looked at only every
+/// [`BondModel::slow_interval`]-th pass, and then act over the scaled time
+/// since they were last looked at.
 #[derive(Debug, Clone, Copy, Default)]
 pub(super) struct SlowClocks {
+    /// Passes so far.
+    passes: u64,
+    /// Scaled time since creep was last looked at, s.
+    creep: f64,
+    /// Scaled time since sintering was last applied, s.
     sintering: f64,
     /// Thinnest neck and its grain radius at the last sintering, m.
     thinnest: Option<(f64, f64)>,
 }
 
 impl SlowClocks {
-    /// The slow laws of this pass: creep with the law's moduli (each bond
-    /// keeps its own clock), and sintering when the thinnest neck would
-    /// grow by a relative [`SLOW_STEP`] over the scaled time since it was
-    /// last applied (which then starts anew).
+    /// The slow laws of this pass: none between two looks; at a look,
+    /// creep with the law's moduli over the time since the last look (each
+    /// bond keeps its own clock), and sintering when the thinnest neck
+    /// would grow by a relative [`SLOW_STEP`] over the scaled time since
+    /// it was last applied (which then starts anew).
     fn laws<'a>(&mut self, model: &'a BondModel, ctx: &StepContext) -> SlowLaws<'a> {
         let law = model.law();
         let slow = self;
-        let creep = model
-            .creep()
-            .and_then(|(c, scheme)| law.moduli().map(|moduli| CreepPass { law: c, scheme, moduli }));
+        slow.passes += 1;
+        slow.creep += ctx.rate_dt();
         slow.sintering += ctx.rate_dt();
+        if slow.passes % model.slow_interval() != 0 {
+            return SlowLaws::default();
+        }
+        let elapsed = std::mem::take(&mut slow.creep);
+        let creep = model.creep().and_then(|(c, scheme)| {
+            law.moduli().map(|moduli| CreepPass {
+                law: c,
+                scheme,
+                moduli,
+                elapsed,
+            })
+        });
         let sintering = model.sintering().filter(|law| match slow.thinnest {
             None => true,
             Some((x, r)) => {

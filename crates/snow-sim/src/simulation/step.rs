@@ -156,7 +156,10 @@ impl Simulation {
         ends
     }
 
-    /// Removes broken bonds and forms new ones.
+    /// Removes broken bonds and, every [`BondModel::slow_interval`]-th
+    /// step, forms new ones.
+    ///
+    /// [`BondModel::slow_interval`]: snow_bond::BondModel::slow_interval
     fn bond_lifecycle(&mut self) {
         let ctx = self.step_context();
         let Some(b) = &mut self.bonds else {
@@ -170,7 +173,9 @@ impl Simulation {
             let overlap = radius[i] + radius[j] - (x[j] - x[i]).length();
             self.engine.add_candidate(&self.model, key, [a, c], pair, overlap);
         }
-        if let Some(rule) = b.model().formation() {
+        let formation = b.model().formation();
+        let due = self.step % b.model().slow_interval() == 0;
+        if let Some(rule) = formation.filter(|_| due) {
             let min = rule.min_duration();
             self.engine
                 .sustained_contacts(&self.particles, min, &mut self.sustained);

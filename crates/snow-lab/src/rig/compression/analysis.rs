@@ -211,6 +211,8 @@ pub(super) fn summarise(
         creep_enhancement: spec.creep_enhancement,
         laws,
         density_scaling: spec.density_scaling,
+        time_step_safety: spec.time_step_safety,
+        slow_law_interval: spec.slow_law_interval,
         max_inertial_number: max_inertial,
         inertia_warnings: warnings,
         grains: report.grains,

@@ -220,6 +220,9 @@ pub struct CompressionSpec {
     /// Density (mass) scaling f ≥ 1: grain masses × f², so the critical
     /// step grows by f and the inertial number by f (no gravity here).
     pub density_scaling: f64,
+    /// Steps between two looks at the slow laws (creep, sintering, bond
+    /// formation), ≥ 1 (`BondModel::with_slow_interval`).
+    pub slow_law_interval: u64,
     /// Records (rows of the stress–strain series); 0: one per
     /// [`RECORD_STRAIN`] of strain, at least 200.
     pub records: usize,
@@ -268,8 +271,9 @@ impl Default for CompressionSpec {
             formation_sinters: false,
             platen_layer: 1.0,
             ramp_strain: 2e-4,
-            time_step_safety: 0.35,
+            time_step_safety: TIME_STEP_SAFETY,
             density_scaling: 1.0,
+            slow_law_interval: 1,
             records: 0,
             threads: 0,
         }
@@ -358,6 +362,12 @@ pub fn time_scale_for(spec: &CompressionSpec) -> f64 {
         }
     }
 }
+
+/// The rig's time step as a fraction of the critical step √(m/k) of the
+/// stiffest single spring, unless given: a grain in a packing has several
+/// springs, so its own limit lies below √(m/k) (the margin the
+/// `collision-step` study and the stability tests document).
+pub const TIME_STEP_SAFETY: f64 = 0.35;
 
 /// Largest relative increase of an adaptive time scale from one record to
 /// the next.
@@ -490,6 +500,7 @@ fn check_spec(spec: &CompressionSpec) -> Result<(), CompressionError> {
         .into());
     }
     snow_core::error::check_closed("density scaling", spec.density_scaling, 1.0, 1e6, "1", "[1, 1e6]")?;
+    snow_core::error::check_half_open("time-step safety", spec.time_step_safety, 0.0, 1.0, "1", "(0, 1]")?;
     Ok(())
 }
 
@@ -557,7 +568,7 @@ pub fn build_with(spec: &CompressionSpec, laws: &LawBundle, scale: f64) -> Resul
     let layer = spec.platen_layer * 2.0 * r;
     let platen_grains = freeze_platen_layers(&mut sample.particles, layer, bottom, top);
     let mut builder = SimulationBuilder::new(sample.particles, materials, laws.contact_model())
-        .bonds(laws.bond_model())
+        .bonds(laws.bond_model().with_slow_interval(spec.slow_law_interval)?)
         .bond_pairs(sample.bonds)
         .walls([
             Wall::new(DVec3::new(0.0, 0.0, bottom), DVec3::Z)?,

@@ -120,6 +120,12 @@ pub struct CompressionSummary {
     pub laws: LawNames,
     /// Density scaling factor f used (grain masses × f²).
     pub density_scaling: f64,
+    /// Time step as a fraction of the critical step
+    /// ([`CompressionSpec::time_step_safety`]).
+    pub time_step_safety: f64,
+    /// Steps between two looks at the slow laws
+    /// ([`CompressionSpec::slow_law_interval`]).
+    pub slow_law_interval: u64,
     /// Largest inertial number met.
     pub max_inertial_number: f64,
     /// Records above the inertial limit (with [`OnInertia::Warn`]).
