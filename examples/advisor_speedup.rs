@@ -4,17 +4,30 @@
 //! cargo run --release --example advisor_speedup
 //! ```
 //!
-//! Runs the default sample (grown, 2,000 grains, calibrated necks) to
-//! 0.3 % strain at 4e-2 1/s (fast, brittle) and at 4.6e-5 1/s (slow,
-//! ductile), each with the full default laws and with the laws the
-//! advisor keeps at its default tolerance, one after the other on one
-//! thread, and prints per scene what was switched off, both peak
-//! stresses and wall times and their ratio. docs/accuracy.md quotes it.
+//! Three scenes, each with the full model and with the model the advisor
+//! picks at its default tolerance, one after the other on one thread:
+//!
+//! - the default sample (grown, 2,000 grains, calibrated necks) to 0.3 %
+//!   strain at 4e-2 1/s (fast, brittle) and at 4.6e-5 1/s (slow,
+//!   ductile): the full default laws at the rig's default step and every
+//!   slow law at every step, against the advised laws, step and interval;
+//!   the key result is the peak stress;
+//! - the binary collision of the `collision-step` study with the snow
+//!   laws' friction at the default 0.2 of the critical step, against the
+//!   advised model (no friction in a head-on collision without spin) and
+//!   step, each timed over repeated collisions; the key result is the
+//!   restitution.
+//!
+//! It prints per scene what was switched off and set, both results, both
+//! wall times and their ratio. docs/accuracy.md quotes it.
 
-use snow_dem::lab::advisor::{advise, DEFAULT_TOLERANCE};
+use snow_dem::integrate::VelocityVerlet;
+use snow_dem::lab::advisor::{advise, advise_collision, CollisionScene, DEFAULT_TOLERANCE};
+use snow_dem::lab::laws::SnowLaws;
 use snow_dem::lab::laws::CALIBRATED_NECK_STRENGTH;
 use snow_dem::lab::rig::compression::{run, CompressionSpec};
 use snow_dem::lab::sample::{Generator, SampleSpec};
+use snow_dem::lab::study::{collision_scene, run_collision};
 
 type Error = Box<dyn std::error::Error>;
 
@@ -45,5 +58,38 @@ fn main() -> Result<(), Error> {
             a.wall_time_s / b.wall_time_s
         );
     }
+    collision()
+}
+
+/// The binary collision, full and advised, each timed over 20,000
+/// collisions (the runs, not the building of their scenes).
+fn collision() -> Result<(), Error> {
+    let scene = CollisionScene {
+        radius_m: 0.5e-3,
+        approach_speed_m_s: 0.1,
+        angular_velocity_rad_s: 0.0,
+        spin_across: false,
+    };
+    let advice = advise_collision(&scene, DEFAULT_TOLERANCE)?;
+    println!("collision: {}", advice.why);
+    let laws = SnowLaws::default();
+    let timed = |fraction: f64, friction: bool| -> Result<(f64, f64), Error> {
+        let mut wall = 0.0;
+        let mut restitution = 0.0;
+        for _ in 0..20_000 {
+            let sim = collision_scene(Box::new(VelocityVerlet::new()), fraction, &laws, friction)?;
+            let started = std::time::Instant::now();
+            restitution = run_collision(sim).restitution;
+            wall += started.elapsed().as_secs_f64();
+        }
+        Ok((restitution, wall))
+    };
+    let (a, wall_a) = timed(0.2, true)?;
+    let (b, wall_b) = timed(advice.time_step_safety, advice.friction)?;
+    println!(
+        "collision: full {a:.5} in {wall_a:.3} s, advised {b:.5} in {wall_b:.3} s: restitution changed {:.3} %, speed-up {:.2}",
+        100.0 * (b / a - 1.0),
+        wall_a / wall_b
+    );
     Ok(())
 }

@@ -72,8 +72,9 @@ fn the_advisor_s_numbers_are_the_closed_forms() {
 
 /// Each switch at its threshold: formation off exactly when the test is
 /// shorter than the formation time; creep off when a neck at its strength
-/// relaxes less than the tolerance (a tolerance just above or below the
-/// relaxation flips it); sintering off when twice the growth is below it.
+/// relaxes less than the laws' third of the tolerance (a tolerance just
+/// above or below three times the relaxation flips it); sintering off when
+/// twice the growth is below it.
 /// A tolerance outside (0, 1] and a still platen are refused.
 #[test]
 fn each_law_is_switched_off_exactly_below_its_threshold() {
@@ -85,18 +86,18 @@ fn each_law_is_switched_off_exactly_below_its_threshold() {
     assert_eq!(advice.spec.sintering, Sintering::None);
     assert!(advice.spec.creep);
     let share = advice.creep_relaxation;
-    assert!(!advise(&fast, share * 1.001).expect("valid").spec.creep);
-    assert!(advise(&fast, share * 0.999).expect("valid").spec.creep);
+    assert!(!advise(&fast, 3.0 * share * 1.001).expect("valid").spec.creep);
+    assert!(advise(&fast, 3.0 * share * 0.999).expect("valid").spec.creep);
     let slow = reduced(4e-6);
     let advice = advise(&slow, DEFAULT_TOLERANCE).expect("valid");
     assert!(advice.spec.formation_time > 0.0 && advice.spec.creep, "{advice}");
     let growth = 2.0 * advice.neck_growth;
     assert_eq!(
-        advise(&slow, growth * 1.001).expect("valid").spec.sintering,
+        advise(&slow, 3.0 * growth * 1.001).expect("valid").spec.sintering,
         Sintering::None
     );
     assert_eq!(
-        advise(&slow, growth * 0.999).expect("valid").spec.sintering,
+        advise(&slow, 3.0 * growth * 0.999).expect("valid").spec.sintering,
         Sintering::Free
     );
     for bad in [0.0, -0.1, 1.5] {
@@ -132,4 +133,91 @@ fn the_advised_model_keeps_the_peak_within_the_tolerance() {
         assert!(!off.is_empty(), "nothing to switch off at {rate:e}");
         assert!(rel(b, a) < DEFAULT_TOLERANCE, "{rate:e}: {b} vs {a}");
     }
+}
+
+/// The numerics it sets follow its error models: the time step is the
+/// largest fraction of the compression-step table within a third of the
+/// tolerance (0.7 at 2 %; the default 0.35 at 0.3 %, where no larger
+/// fraction fits); the slow-law interval is the largest power of two whose
+/// creep lag c (k − 1) S Δt / τ_r stays within a third, with Δt from the
+/// critical step √(m/k) of a grain of 0.5 mm on a neck of 0.3 r
+/// (ρ = 917 kg/m³, E = 9 GPa, k = E π r_b² / 2r), which lies within 15 %
+/// of the step the rig takes.
+#[test]
+fn the_advised_step_and_interval_follow_the_error_models() {
+    use snow_lab::advisor::{LAG_COEFFICIENT, MAX_SLOW_INTERVAL};
+    use snow_lab::rig::compression::{build, time_scale_for};
+    let (r, rb) = (0.5e-3_f64, 0.15e-3_f64);
+    let mass = 917.0 * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+    let critical = (mass / (9.0e9 * std::f64::consts::PI * rb * rb / (2.0 * r))).sqrt();
+    for rate in [4e-2, 4.6e-5] {
+        let spec = reduced(rate);
+        let advice = advise(&spec, DEFAULT_TOLERANCE).expect("valid");
+        eprint!("{advice}");
+        assert!(rel(advice.critical_step_s, critical) < 1e-12);
+        assert_eq!(advice.spec.time_step_safety, 0.7);
+        let scaled_step = time_scale_for(&spec) * 0.7 * critical;
+        let lag = |k: u64| LAG_COEFFICIENT * (k - 1) as f64 * scaled_step / advice.relaxation_time_s;
+        let k = advice.spec.slow_law_interval;
+        assert!(k.is_power_of_two() && k <= MAX_SLOW_INTERVAL);
+        assert!(lag(k) <= DEFAULT_TOLERANCE / 3.0, "{rate:e}: k = {k}");
+        assert!(
+            k == MAX_SLOW_INTERVAL || lag(2 * k) > DEFAULT_TOLERANCE / 3.0,
+            "{rate:e}: k = {k}"
+        );
+        let rig = build(&spec, time_scale_for(&spec)).expect("builds");
+        let taken = rig.sim.dt() / spec.time_step_safety;
+        assert!(rel(critical, taken) < 0.15, "estimate {critical:e} s vs {taken:e} s");
+    }
+    let tight = advise(&reduced(4e-2), 0.003).expect("valid");
+    assert_eq!(tight.spec.time_step_safety, 0.35, "{tight}");
+}
+
+/// A binary collision: the advised step is the largest fraction f with
+/// 0.27 f³ within the tolerance (f = (0.02/0.27)^(1/3) = 0.420 at 2 %), a
+/// spin of v/r carries 2/7 of the energy (I ω² against m v², I = 2/5 m r²),
+/// friction is kept only for a spin across the line of centres, and the
+/// restitution of the advised model (frictionless, at the advised step)
+/// stays within the tolerance of the full model's (the snow laws'
+/// friction, at the default 0.2 of the critical step).
+#[test]
+fn the_advised_collision_keeps_its_restitution_within_the_tolerance() {
+    use snow_integrate::VelocityVerlet;
+    use snow_lab::advisor::{advise_collision, CollisionScene};
+    use snow_lab::laws::SnowLaws;
+    use snow_lab::study::{collision_scene, run_collision};
+    let scene = CollisionScene {
+        radius_m: 0.5e-3,
+        approach_speed_m_s: 0.1,
+        angular_velocity_rad_s: 0.0,
+        spin_across: false,
+    };
+    let advice = advise_collision(&scene, DEFAULT_TOLERANCE).expect("valid");
+    assert!(!advice.friction);
+    assert!(rel(advice.time_step_safety, (0.02f64 / 0.27).cbrt()) < 1e-12);
+    assert_eq!(advice.rotational_energy_share, 0.0);
+    let spinning = CollisionScene {
+        angular_velocity_rad_s: 0.1 / 0.5e-3,
+        ..scene
+    };
+    let share = advise_collision(&spinning, DEFAULT_TOLERANCE)
+        .expect("valid")
+        .rotational_energy_share;
+    assert!(rel(share, 2.0 / 7.0) < 1e-12, "{share}");
+    let across = CollisionScene {
+        spin_across: true,
+        ..spinning
+    };
+    assert!(advise_collision(&across, DEFAULT_TOLERANCE).expect("valid").friction);
+    let laws = SnowLaws::default();
+    let full = run_collision(collision_scene(Box::new(VelocityVerlet::new()), 0.2, &laws, true).expect("builds"));
+    let scene_of = collision_scene(Box::new(VelocityVerlet::new()), advice.time_step_safety, &laws, false);
+    let advised = run_collision(scene_of.expect("builds"));
+    eprintln!(
+        "restitution: full {:.6}, advised {:.6} at {:.3}",
+        full.restitution, advised.restitution, advice.time_step_safety
+    );
+    assert!(rel(advised.restitution, full.restitution) < DEFAULT_TOLERANCE);
+    let e = advise_collision(&CollisionScene { radius_m: 0.0, ..scene }, 0.02).expect_err("refused");
+    assert!(e.to_string().contains("grain radius"), "{e}");
 }

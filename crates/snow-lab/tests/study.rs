@@ -105,3 +105,61 @@ fn density_scaling_is_time_scaling_on_a_compression_run() {
     assert!(s > 0.0 && s < 0.2, "{s}");
     assert!((s - d).abs() < 1e-6, "{s} vs {d}");
 }
+
+/// The bonded cantilever relaxes to Timoshenko's tip deflection and
+/// rotation within 1e-4 with either scheme at 0.5 and 0.2 of the critical
+/// step: tighter than the shear term Pℓ/(κGA), 0.14 % of the deflection.
+#[test]
+fn the_cantilever_study_meets_timoshenko() {
+    let table = (study::find("cantilever-step").expect("known").run)(StudySize::Reduced).expect("runs");
+    assert_eq!(table.points.len(), 8);
+    for p in &table.points {
+        eprintln!("{} at {}: {:.3e}", p.method, p.setting, p.error);
+        assert!(
+            !p.diverged && p.error < 1e-4,
+            "{} at {}: {:e}",
+            p.method,
+            p.setting,
+            p.error
+        );
+    }
+}
+
+/// The bonded packing at 0.7 of the critical step draws the curve of
+/// the rig's default 0.35 within 1 % (measured 0.4 % against 0.1); a
+/// packing past its limit is off by a third (`compression-step` at 0.9).
+#[test]
+fn the_packing_runs_at_twice_the_default_step() {
+    let table = (study::find("compression-step").expect("known").run)(StudySize::Reduced).expect("runs");
+    let (e, _) = point(&table, "velocity Verlet", 0.7);
+    eprintln!("0.7 against 0.35 of the critical step: {e:.3e}");
+    assert!(e < 0.01, "{e}");
+}
+
+/// Creep, sintering and formation looked at every 16th step in the slow
+/// test (4.6e-5 1/s) move its curve by a measurable lag within the
+/// advisor's lag model c (k − 1) S Δt / τ_r (c = 0.07, S Δt from the
+/// advisor's estimate of the step at the rig's 0.35): above a tenth of the
+/// prediction (a lag that changed nothing would give 0) and below 1.2
+/// times it.
+#[test]
+fn the_slow_law_lag_follows_the_advisor_s_model() {
+    use snow_lab::advisor::{advise, LAG_COEFFICIENT};
+    use snow_lab::laws::CALIBRATED_NECK_STRENGTH;
+    use snow_lab::rig::compression::{time_scale_for, CompressionSpec};
+    use snow_lab::sample::SampleSpec;
+    let table = (study::find("slow-laws").expect("known").run)(StudySize::Reduced).expect("runs");
+    let (e, _) = point(&table, "4.6e-5 1/s", 16.0);
+    let spec = CompressionSpec {
+        sample: SampleSpec::reduced_grown(),
+        strain_rate: 4.6e-5,
+        bond_strength: CALIBRATED_NECK_STRENGTH,
+        final_strain: 0.003,
+        ..CompressionSpec::default()
+    };
+    let advice = advise(&spec, 0.02).expect("valid");
+    let scaled_step = time_scale_for(&spec) * spec.time_step_safety * advice.critical_step_s;
+    let predicted = LAG_COEFFICIENT * 15.0 * scaled_step / advice.relaxation_time_s;
+    eprintln!("k = 16: {e:.3e}, predicted {predicted:.3e}");
+    assert!(e > 0.1 * predicted && e < 1.2 * predicted, "{e} vs {predicted}");
+}

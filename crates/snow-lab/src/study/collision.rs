@@ -16,7 +16,7 @@ use glam::DVec3;
 use snow_contact::{ContactModel, Frictionless};
 use snow_core::{Material, MaterialTable, ParticleSpec, Particles};
 use snow_integrate::Integrator;
-use snow_sim::{SimulationBuilder, TimeStep};
+use snow_sim::{Simulation, SimulationBuilder, TimeStep};
 
 use super::{integrator_sweep, relative_error, StudyError, StudySize, StudyTable};
 use crate::laws::SnowLaws;
@@ -25,10 +25,13 @@ const NAME: &str = "collision-step";
 const RADIUS_M: f64 = 0.5e-3;
 const APPROACH_M_S: f64 = 0.1;
 
-/// What one collision gave: restitution and force-contact duration, s.
-struct Collision {
-    restitution: f64,
-    duration_s: f64,
+/// What one collision gave.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Collision {
+    /// Coefficient of restitution, relative speed after over before.
+    pub restitution: f64,
+    /// Force-contact duration, s.
+    pub duration_s: f64,
 }
 
 /// The study: time step from the critical step down to a hundredth of it.
@@ -54,9 +57,21 @@ pub fn binary_collision(size: StudySize) -> Result<StudyTable, StudyError> {
     })
 }
 
-/// One collision with `integrator` at `fraction` of the critical step,
-/// under the normal law of `laws`.
-fn collide(integrator: Box<dyn Integrator>, fraction: f64, laws: &SnowLaws) -> Result<Collision, StudyError> {
+/// The study's collision (two ice grains of radius 0.5 mm head-on at
+/// 0.1 m/s each, frictionless) with `integrator` at `fraction` of the
+/// critical step, under the normal law of `laws`; NaN if it diverged.
+pub fn collide(integrator: Box<dyn Integrator>, fraction: f64, laws: &SnowLaws) -> Result<Collision, StudyError> {
+    Ok(run_collision(collision_scene(integrator, fraction, laws, false)?))
+}
+
+/// The study's collision before it starts (see [`collide`]), with the
+/// tangential law of `laws` if `friction`, else frictionless.
+pub fn collision_scene(
+    integrator: Box<dyn Integrator>,
+    fraction: f64,
+    laws: &SnowLaws,
+    friction: bool,
+) -> Result<Simulation, StudyError> {
     let scene = |reason: String| StudyError::Scene { study: NAME, reason };
     let materials = MaterialTable::single(Material::ICE).map_err(|e| scene(e.to_string()))?;
     let mut p = Particles::new();
@@ -66,21 +81,32 @@ fn collide(integrator: Box<dyn Integrator>, fraction: f64, laws: &SnowLaws) -> R
         p.add(spec, &materials).map_err(|e| scene(e.to_string()))?;
     }
     let law = laws.normal().map_err(|e| scene(e.to_string()))?;
-    let mut sim = SimulationBuilder::new(p, materials, ContactModel::new(Box::new(law), Box::new(Frictionless)))
+    let model = if friction {
+        let tangential = laws.tangential().map_err(|e| scene(e.to_string()))?;
+        ContactModel::new(Box::new(law), Box::new(tangential))
+    } else {
+        ContactModel::new(Box::new(law), Box::new(Frictionless))
+    };
+    SimulationBuilder::new(p, materials, model)
         .integrator(integrator)
         .time_step(TimeStep::Auto { safety: fraction })
         .build()
-        .map_err(|e| scene(e.to_string()))?;
+        .map_err(|e| scene(e.to_string()))
+}
+
+/// Runs a collision of [`collision_scene`] until the contact force ends:
+/// its restitution and force-contact duration, NaN if it diverged.
+pub fn run_collision(mut sim: Simulation) -> Collision {
     let dt = sim.dt();
     // the step and force of the first two and of the last two steps with force
     let mut first: Vec<(f64, f64)> = Vec::with_capacity(2);
     let mut last = [(0.0, 0.0); 2];
     for k in 0..1_000_000u64 {
         if sim.step().is_err() {
-            return Ok(Collision {
+            return Collision {
                 restitution: f64::NAN,
                 duration_s: f64::NAN,
-            });
+            };
         }
         let force = sim.particles().force[0].length();
         if force > 0.0 {
@@ -105,8 +131,8 @@ fn collide(integrator: Box<dyn Integrator>, fraction: f64, laws: &SnowLaws) -> R
         [a, b] => zero_of(last, last[1]) - zero_of([a, b], a),
         _ => f64::NAN,
     };
-    Ok(Collision {
+    Collision {
         restitution: (v[1].x - v[0].x) / (2.0 * APPROACH_M_S),
         duration_s,
-    })
+    }
 }

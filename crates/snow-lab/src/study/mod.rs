@@ -16,16 +16,23 @@ use thiserror::Error;
 
 use crate::output::plot::{write_png, write_svg, Curve, Figure, PlotError};
 
+mod cantilever;
 mod collision;
+mod compression_curve;
+mod compression_step;
 mod creep_update;
 mod resolution;
 mod rotation;
+mod slow_laws;
 mod time_scale;
 
-pub use collision::binary_collision;
+pub use cantilever::cantilever;
+pub use collision::{binary_collision, collide, collision_scene, run_collision, Collision};
+pub use compression_step::compression_step;
 pub use creep_update::creep_update;
 pub use resolution::resolution;
 pub use rotation::rotation;
+pub use slow_laws::slow_laws;
 pub use time_scale::time_scale;
 
 /// Error shown for a run that diverged (or gave a non-finite result), so
@@ -115,6 +122,16 @@ pub const STUDIES: &[Study] = &[
         run: binary_collision,
     },
     Study {
+        name: "cantilever-step",
+        summary: "bonded cantilever of 11 grains under a tip force: tip deflection and rotation against Timoshenko's closed form, against the time step, velocity Verlet vs symplectic Euler",
+        run: cantilever,
+    },
+    Study {
+        name: "compression-step",
+        summary: "grown sample at 4e-2 1/s to 0.3 %: stress-strain curve against the time step as a fraction of the critical step, against a run at 0.1",
+        run: compression_step,
+    },
+    Study {
         name: "rotation",
         summary: "spinning bonded pair: energy drift and orientation error over a revolution against the time step, velocity Verlet vs symplectic Euler",
         run: rotation,
@@ -128,6 +145,11 @@ pub const STUDIES: &[Study] = &[
         name: "time-scale",
         summary: "grown sample at 4e-2 1/s to 0.3 %: stress-strain curve against time scaling S and density scaling D, against a run at S = D = 1",
         run: time_scale,
+    },
+    Study {
+        name: "slow-laws",
+        summary: "grown sample at 4.6e-5 and 4e-2 1/s to 0.3 %: stress-strain curve against the steps k between two looks at creep, sintering and bond formation, against k = 1",
+        run: slow_laws,
     },
     Study {
         name: "resolution",

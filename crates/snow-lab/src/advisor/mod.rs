@@ -16,12 +16,31 @@
 //! - **bond formation**: a test shorter than the formation time forms no
 //!   bond at all, so the rule is switched off exactly.
 //!
-//! It also reports the inertial number at the test's time scale and the
-//! reference stress (the rig guards it during the run). What it switched
-//! off, and why, is in [`Advice::decisions`]; `snow-dem compress --advise`
-//! applies it and writes `advice.json` beside the summary. The advisor
-//! predicts; docs/accuracy.md reports what it saves and what it costs in
-//! accuracy on measured runs.
+//! The tolerance is shared in three equal parts: the laws switched off
+//! (their predicted effects summed), the time step and the slow-law
+//! interval. Then it picks the numerics:
+//!
+//! - **time step**: the largest fraction of the critical step whose error
+//!   the `compression-step` study measured at or below its share
+//!   ([`PACKING_STEP_ERRORS`]); never above [`MAX_PACKING_SAFETY`], a
+//!   margin below the fraction at which that study's packing fails.
+//! - **slow-law interval** k: a law looked at every k-th step lags by up to
+//!   k − 1 steps; with creep, the predicted error is
+//!   [`LAG_COEFFICIENT`] (k − 1) S Δt / τ_r, the relaxation a neck at its
+//!   strength misses between two looks, the coefficient fitted to the
+//!   `slow-laws` study; with only sintering or formation left,
+//!   (k − 1) S Δt over the formation time. The largest power of two up to
+//!   [`MAX_SLOW_INTERVAL`] within the share.
+//! - **time scale** S: the rig's, the largest that keeps the inertial
+//!   number at half its limit at the reference stress (the `time-scale`
+//!   study measures its error); reported with the inertial number.
+//!
+//! What it switched off and set, and why, is in [`Advice::decisions`] and
+//! [`Advice::settings`]; `snow-dem compress --advise` applies it and
+//! writes `advice.json` beside the summary. [`advise_collision`] advises
+//! the time step of a binary collision from the `collision-step` study.
+//! The advisor predicts; docs/accuracy.md reports what it saves and what
+//! it costs in accuracy on measured runs.
 
 use serde::Serialize;
 use snow_bond::creep::{relaxation_time, relaxed_stress, CreepLaw, ZERO_CELSIUS};
@@ -30,6 +49,12 @@ use snow_core::ParamError;
 
 use crate::laws::Sintering;
 use crate::rig::compression::{inertial_number_at, time_scale_for, CompressionSpec};
+
+mod collision;
+mod numerics;
+
+pub use collision::{advise_collision, CollisionAdvice, CollisionScene, RESTITUTION_STEP_COEFFICIENT};
+pub use numerics::{LAG_COEFFICIENT, MAX_PACKING_SAFETY, MAX_SLOW_INTERVAL, PACKING_STEP_ERRORS};
 
 /// The tolerance of `snow-dem compress --advise` unless given: 2 % of the
 /// key result.
@@ -42,6 +67,19 @@ pub struct Decision {
     pub law: &'static str,
     /// Whether the advised model keeps it.
     pub kept: bool,
+    /// The reason, with the numbers.
+    pub why: String,
+}
+
+/// A numerical setting the advisor chose, and why.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Setting {
+    /// The setting: `"time step / critical step"` or `"slow-law interval"`.
+    pub name: &'static str,
+    /// Its value (a fraction, or steps).
+    pub value: f64,
+    /// Its predicted error of the key result, 1.
+    pub predicted_error: f64,
     /// The reason, with the numbers.
     pub why: String,
 }
@@ -67,6 +105,12 @@ pub struct Advice {
     pub inertial_number: f64,
     /// Each slow law, kept or switched off.
     pub decisions: Vec<Decision>,
+    /// Critical step of a bond of the sample's neck ratio between two of
+    /// its grains, √(m/k) with k = E π r_b² / (2 r), s: the advisor's
+    /// estimate of the rig's.
+    pub critical_step_s: f64,
+    /// The time step and the slow-law interval chosen.
+    pub settings: Vec<Setting>,
     /// The advised test: `spec` with the laws switched off.
     #[serde(skip)]
     pub spec: CompressionSpec,
@@ -99,6 +143,9 @@ impl std::fmt::Display for Advice {
                 d.why
             )?;
         }
+        for s in &self.settings {
+            writeln!(f, "  sets {} = {}: {}", s.name, s.value, s.why)?;
+        }
         Ok(())
     }
 }
@@ -130,12 +177,22 @@ pub fn advise(spec: &CompressionSpec, tolerance: f64) -> Result<Advice, ParamErr
         None => 0.0,
     };
     let mut advised = spec.clone();
-    let decisions = vec![
-        creep_decision(&mut advised, tolerance, relaxation, tau),
-        sintering_decision(&mut advised, tolerance, growth),
-        formation_decision(&mut advised, duration),
-    ];
+    let share = tolerance / 3.0;
+    let mut decisions = Vec::with_capacity(3);
+    let mut used = 0.0;
+    decisions.push(creep_decision(&mut advised, share, &mut used, relaxation, tau));
+    decisions.push(sintering_decision(&mut advised, share, &mut used, growth));
+    decisions.push(formation_decision(&mut advised, duration));
     let scale = time_scale_for(spec);
+    let critical = numerics::critical_step(spec, laws.bond_youngs_modulus);
+    let step = numerics::step_setting(&mut advised, share);
+    let lag = numerics::Lag {
+        scaled_step_s: scale * advised.time_step_safety * critical,
+        relaxation_time_s: advised.creep.then_some(tau),
+        formation_time_s: (advised.formation_time > 0.0).then_some(advised.formation_time),
+        sintering: (advised.sintering != Sintering::None).then_some((2.0 * growth, duration)),
+    };
+    let interval = numerics::interval_setting(&mut advised, share, &lag);
     Ok(Advice {
         tolerance,
         duration_s: duration,
@@ -146,36 +203,41 @@ pub fn advise(spec: &CompressionSpec, tolerance: f64) -> Result<Advice, ParamErr
         time_scale: scale,
         inertial_number: inertial_number_at(spec, scale, spec.strain_rate, spec.reference_stress),
         decisions,
+        critical_step_s: critical,
+        settings: vec![step, interval],
         spec: advised,
     })
 }
 
-fn percent(x: f64) -> String {
+pub(crate) fn percent(x: f64) -> String {
     format!("{:.3} %", 100.0 * x)
 }
 
-/// Creep off if a neck at its strength relaxes less than `tolerance` of
-/// its stress (`relaxation`) over the test; `tau` its relaxation time, s.
-fn creep_decision(spec: &mut CompressionSpec, tolerance: f64, relaxation: f64, tau: f64) -> Decision {
+/// Creep off if a neck at its strength relaxes (`relaxation`) less than
+/// what is left of the laws' share `share` of the tolerance after `used`
+/// (which then grows by it); `tau` its relaxation time, s.
+fn creep_decision(spec: &mut CompressionSpec, share: f64, used: &mut f64, relaxation: f64, tau: f64) -> Decision {
     if !spec.creep {
         return off("creep", "off in the test as given".into());
     }
-    let share = format!(
+    let why = format!(
         "a neck at its strength ({:.4e} Pa) relaxes {} of its stress over the test (τ_r = {tau:.3e} s)",
         spec.bond_strength,
         percent(relaxation)
     );
-    if relaxation < tolerance {
+    if *used + relaxation < share {
+        *used += relaxation;
         spec.creep = false;
-        off("creep", format!("{share}, below the tolerance"))
+        off("creep", format!("{why}, below its share of the tolerance"))
     } else {
-        kept("creep", share)
+        kept("creep", why)
     }
 }
 
-/// Sintering off if the necks' stiffness and strength grow by less than
-/// `tolerance` (twice the radius growth `growth`) over the test.
-fn sintering_decision(spec: &mut CompressionSpec, tolerance: f64, growth: f64) -> Decision {
+/// Sintering off if the necks' stiffness and strength grow (twice the
+/// radius growth `growth`) by less than what is left of the laws' share
+/// `share` of the tolerance after `used` (which then grows by it).
+fn sintering_decision(spec: &mut CompressionSpec, share: f64, used: &mut f64, growth: f64) -> Decision {
     if spec.sintering == Sintering::None {
         return off("sintering", "off in the test as given".into());
     }
@@ -185,9 +247,10 @@ fn sintering_decision(spec: &mut CompressionSpec, tolerance: f64, growth: f64) -
         percent(growth),
         percent(2.0 * growth)
     );
-    if 2.0 * growth < tolerance {
+    if *used + 2.0 * growth < share {
+        *used += 2.0 * growth;
         spec.sintering = Sintering::None;
-        off("sintering", format!("{grows}, below the tolerance"))
+        off("sintering", format!("{grows}, below its share of the tolerance"))
     } else {
         kept("sintering", grows)
     }
