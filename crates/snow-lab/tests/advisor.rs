@@ -116,7 +116,8 @@ fn each_law_is_switched_off_exactly_below_its_threshold() {
 
 /// On the reduced fast brittle scene (4e-2 1/s) and the reduced slow
 /// ductile one (4.6e-5 1/s), the advised model's peak stress stays within
-/// the 2 % tolerance of the full model's.
+/// the 2 % tolerance of the full model's; both report a share of their
+/// kinetic energy in rotation strictly between 0 and 1.
 #[test]
 fn the_advised_model_keeps_the_peak_within_the_tolerance() {
     for rate in [4e-2, 4.6e-5] {
@@ -124,6 +125,9 @@ fn the_advised_model_keeps_the_peak_within_the_tolerance() {
         let advice = advise(&full, DEFAULT_TOLERANCE).expect("valid");
         let peak = |spec: &CompressionSpec| {
             let r = run(spec, &mut |_, _| Ok(())).expect("runs");
+            // grains of a breaking packing turn: rotation has a share, never all
+            let share = r.summary.rotational_energy_share;
+            assert!(share > 0.0 && share < 1.0, "rotational share {share}");
             (r.summary.peak_stress_pa, r.summary.wall_time_s)
         };
         let (a, wall_a) = peak(&full);

@@ -140,6 +140,17 @@ pub(super) fn ruptures_by_mode(sim: &Simulation) -> [usize; 4] {
     })
 }
 
+/// Σ rotational / Σ kinetic energy over `records` (0 if nothing moved).
+fn rotational_share(records: &[CompressionRecord]) -> f64 {
+    let kinetic: f64 = records.iter().map(|r| r.kinetic_j).sum();
+    let rotational: f64 = records.iter().map(|r| r.rotational_j).sum();
+    if kinetic > 0.0 {
+        rotational / kinetic
+    } else {
+        0.0
+    }
+}
+
 #[allow(clippy::too_many_arguments)]
 pub(super) fn summarise(
     records: &[CompressionRecord],
@@ -214,6 +225,7 @@ pub(super) fn summarise(
         time_step_safety: spec.time_step_safety,
         slow_law_interval: spec.slow_law_interval,
         max_inertial_number: max_inertial,
+        rotational_energy_share: rotational_share(records),
         inertia_warnings: warnings,
         grains: report.grains,
         bonds,

@@ -151,6 +151,7 @@ impl<'a> Loading<'a> {
             bonds: sim.bonds().map_or(0, |b| b.len()),
             formed_bonds: sim.bonds_formed(),
             kinetic_j: e.kinetic + e.rotational,
+            rotational_j: e.rotational,
             stored_j: e.stored,
             dissipated_j: e.dissipated,
             inertial_number: inertial,

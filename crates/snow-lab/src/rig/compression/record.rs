@@ -23,8 +23,10 @@ pub struct CompressionRecord {
     pub bonds: usize,
     /// Bonds formed during the test so far.
     pub formed_bonds: usize,
-    /// Kinetic energy, J.
+    /// Kinetic energy, translational and rotational, J.
     pub kinetic_j: f64,
+    /// Of it, the rotational kinetic energy Σ ½ I ω², J.
+    pub rotational_j: f64,
     /// Elastic energy in contacts and bonds, J.
     pub stored_j: f64,
     /// Energy dissipated so far, J.
@@ -38,7 +40,7 @@ pub struct CompressionRecord {
 }
 
 /// The series' column names, in order.
-pub const RECORD_COLUMNS: [&str; 17] = [
+pub const RECORD_COLUMNS: [&str; 18] = [
     "strain",
     "stress_pa",
     "top_force_n",
@@ -51,6 +53,7 @@ pub const RECORD_COLUMNS: [&str; 17] = [
     "bonds",
     "formed_bonds",
     "kinetic_j",
+    "rotational_j",
     "stored_j",
     "dissipated_j",
     "inertial_number",
@@ -60,7 +63,7 @@ pub const RECORD_COLUMNS: [&str; 17] = [
 
 impl CompressionRecord {
     /// The values in the order of [`RECORD_COLUMNS`].
-    pub fn values(&self) -> [f64; 17] {
+    pub fn values(&self) -> [f64; 18] {
         [
             self.strain,
             self.stress_pa,
@@ -74,6 +77,7 @@ impl CompressionRecord {
             self.bonds as f64,
             self.formed_bonds as f64,
             self.kinetic_j,
+            self.rotational_j,
             self.stored_j,
             self.dissipated_j,
             self.inertial_number,
@@ -128,6 +132,10 @@ pub struct CompressionSummary {
     pub slow_law_interval: u64,
     /// Largest inertial number met.
     pub max_inertial_number: f64,
+    /// Share of the kinetic energy in the grains' rotation, over the
+    /// whole test: Σ rotational / Σ kinetic energy of the records (0 if
+    /// nothing moved).
+    pub rotational_energy_share: f64,
     /// Records above the inertial limit (with [`OnInertia::Warn`]).
     pub inertia_warnings: usize,
     /// Grains.
