@@ -9,12 +9,88 @@ use serde::Deserialize;
 use snow_dem::lab::laws::{LawBundle, LawRegistry, CALIBRATED_NECK_STRENGTH};
 use snow_dem::lab::output::{write_bonds_vtk, write_stress_strain_png, write_stress_strain_svg, write_vtk, CsvSeries};
 use snow_dem::lab::rig::compression::{
-    record_count, run_with, time_scale_for, CompressionError, CompressionRecord, CompressionResult, CompressionSpec,
-    ObserverError, OnInertia, Rig, Sintering, TimeScale, RECORD_COLUMNS,
+    prepare, record_count, run_rig, time_scale_for, CompressionError, CompressionRecord, CompressionResult,
+    CompressionSpec, ObserverError, OnInertia, Rig, Sintering, TimeScale, RECORD_COLUMNS,
 };
 use snow_dem::lab::sample::{Generator, GrainSizes, SampleSpec};
 
 type Error = Box<dyn std::error::Error>;
+
+/// Input refused before a run starts: nothing has been written. The
+/// command exits with code 2 (a run that fails later exits with 1).
+#[derive(Debug)]
+pub struct Refused(pub String);
+
+impl std::fmt::Display for Refused {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Refused {}
+
+/// `e` as refused input.
+pub fn refused(e: impl std::fmt::Display) -> Error {
+    Box::new(Refused(e.to_string()))
+}
+
+/// Memory a grain of a compression needs at most, bytes: the 2,000- and
+/// 8,000-grain samples of the default snow differ by 0.64 kB a grain in
+/// peak resident memory; this bounds it with the generator's and the
+/// writers' buffers.
+const BYTES_PER_GRAIN: u64 = 2048;
+
+/// Refuses `grains` whose estimated memory ([`BYTES_PER_GRAIN`] each)
+/// exceeds the machine's (`MemTotal` of /proc/meminfo; not checked where
+/// that cannot be read).
+fn check_memory(grains: usize) -> Result<(), Error> {
+    let total_kib = std::fs::read_to_string("/proc/meminfo").ok().and_then(|text| {
+        text.lines()
+            .find(|l| l.starts_with("MemTotal:"))
+            .and_then(|l| l.split_whitespace().nth(1))
+            .and_then(|v| v.parse::<u64>().ok())
+    });
+    if let Some(kib) = total_kib {
+        let most = kib * 1024 / BYTES_PER_GRAIN;
+        if grains as u64 > most {
+            return Err(format!(
+                "--grains = {grains}: needs about {:.1} GiB ({BYTES_PER_GRAIN} bytes a grain), more than this machine's \
+                 {:.1} GiB; valid range [10, {most}]",
+                grains as f64 * BYTES_PER_GRAIN as f64 / f64::from(1u32 << 30),
+                kib as f64 / f64::from(1u32 << 20)
+            )
+            .into());
+        }
+    }
+    Ok(())
+}
+
+/// Files a compression writes into its folder: a run that starts removes
+/// them first, so that the folder never holds a mix of two runs.
+const RUN_FILES: [&str; 6] = [
+    "stress_strain.csv",
+    "stress_strain.svg",
+    "stress_strain.png",
+    "summary.json",
+    "advice.json",
+    "vtk",
+];
+
+/// Removes an earlier run's files ([`RUN_FILES`]) from `out`.
+fn clear_run_files(out: &Path) -> Result<(), Error> {
+    for name in RUN_FILES {
+        let path = out.join(name);
+        let removed = if path.is_dir() {
+            std::fs::remove_dir_all(&path)
+        } else if path.exists() {
+            std::fs::remove_file(&path)
+        } else {
+            Ok(())
+        };
+        removed.map_err(|e| format!("cannot remove the earlier run's {}: {e}", path.display()))?;
+    }
+    Ok(())
+}
 
 /// Settings of a compression test (flags, or keys of a `--scene` TOML file,
 /// whose `[contact.*]` and `[bond.*]` tables name laws: see
@@ -23,31 +99,31 @@ type Error = Box<dyn std::error::Error>;
 #[serde(default, deny_unknown_fields)]
 pub struct Settings {
     /// Physical axial strain rate, 1/s.
-    #[arg(long, default_value_t = 4e-2)]
+    #[arg(long, default_value_t = 4e-2, allow_hyphen_values = true)]
     pub strain_rate: f64,
     /// Temperature, °C.
     #[arg(long, default_value_t = -2.0, allow_hyphen_values = true)]
     pub temperature: f64,
     /// Bulk density of the snow, kg/m³.
-    #[arg(long, default_value_t = 408.0)]
+    #[arg(long, default_value_t = 408.0, allow_hyphen_values = true)]
     pub density: f64,
     /// Grain radii: `mono`, `uniform:S` (radius r (1 ± S)) or `lognormal:SIGMA` (ln r normal, truncated at 2 SIGMA).
     #[arg(long, default_value = "mono")]
     pub grain_sizes: String,
     /// Mean bonds per grain N_b (4.5: the band cohesive deposition reaches at 408 kg/m³).
-    #[arg(long, default_value_t = 4.5)]
+    #[arg(long, default_value_t = 4.5, allow_hyphen_values = true)]
     pub bonds_per_grain: f64,
     /// Bond-to-grain radius ratio r_b/r_g.
-    #[arg(long, default_value_t = 0.3)]
+    #[arg(long, default_value_t = 0.3, allow_hyphen_values = true)]
     pub bond_ratio: f64,
     /// Number of grains (sets the size of a cylinder with H = 2 D).
     #[arg(long, default_value_t = 2000)]
     pub grains: usize,
     /// Grain radius, m.
-    #[arg(long, default_value_t = 0.5e-3)]
+    #[arg(long, default_value_t = 0.5e-3, allow_hyphen_values = true)]
     pub grain_radius: f64,
     /// Axial strain at which the test ends.
-    #[arg(long, default_value_t = 0.05)]
+    #[arg(long, default_value_t = 0.05, allow_hyphen_values = true)]
     pub final_strain: f64,
     /// Time-scaling factor S, `auto` (the largest S keeping the inertial number at half its limit at the
     /// reference stress of 1 kPa), or `adaptive` (`auto` at the start, then raised with the running peak
@@ -55,42 +131,42 @@ pub struct Settings {
     #[arg(long, default_value = "auto")]
     pub time_scale: String,
     /// Largest inertial number allowed.
-    #[arg(long, default_value_t = 1e-3)]
+    #[arg(long, default_value_t = 1e-3, allow_hyphen_values = true)]
     pub inertial_limit: f64,
     /// What to do above the inertial limit: `stop` or `warn`.
     #[arg(long, default_value = "stop")]
     pub on_inertia: OnInertia,
     /// Sintering age of the sample at rest before the test, s.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub age: f64,
     /// Bond tensile and shear strength, Pa (default: the calibrated neck strength, docs/calibration.md;
     /// 1.1e6 is the laboratory strength of ice).
-    #[arg(long, default_value_t = CALIBRATED_NECK_STRENGTH)]
+    #[arg(long, default_value_t = CALIBRATED_NECK_STRENGTH, allow_hyphen_values = true)]
     pub bond_strength: f64,
     /// Neck length over bond radius (a neck between rigid arms); 0: the neck spans the centre distance.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub neck_length: f64,
     /// Thickness of the grain layers frozen to the platens, in grain diameters (0: plain walls).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub platen_layer: f64,
     /// Enhancement factor on Glen's rate factor A (1: Cuffey & Paterson's ice); for sensitivity studies.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub creep_enhancement: f64,
     /// Neck growth: `none`, `free` (Hobbs–Mason sintering) or `pressure` (free and pressure sintering).
     #[arg(long, default_value = "free")]
     pub sintering: Sintering,
     /// Contact time after which touching grains freeze into a bond, s of physical time (0: no new bonds).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub formation_time: f64,
     /// New bonds sinter from first touch: a new neck is its contact radius grown by the sintering law over the
     /// contact time (`SinteredContact`), not the bare contact radius.
     #[arg(long)]
     pub formation_sinters: bool,
     /// Density scaling f >= 1: grain masses times f^2 (time step times f, inertial number times f).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub density_scaling: f64,
     /// Time step as a fraction of the critical step of the stiffest single spring, in (0, 1].
-    #[arg(long, default_value_t = snow_dem::lab::rig::compression::TIME_STEP_SAFETY)]
+    #[arg(long, default_value_t = snow_dem::lab::rig::compression::TIME_STEP_SAFETY, allow_hyphen_values = true)]
     pub time_step_safety: f64,
     /// Steps between two looks at the slow laws (creep, sintering, bond formation), >= 1.
     #[arg(long, default_value_t = 1)]
@@ -187,6 +263,7 @@ impl Settings {
         if self.grains < 10 {
             return Err(format!("--grains = {} must be at least 10", self.grains).into());
         }
+        check_memory(self.grains)?;
         let time_scale = match self.time_scale.trim() {
             "auto" => TimeScale::Auto,
             "adaptive" => TimeScale::Adaptive,
@@ -365,17 +442,20 @@ fn compress_into(
     label: &str,
     advise: Option<f64>,
 ) -> Result<CompressionResult, Error> {
-    let mut spec = settings.spec()?;
+    // everything that can refuse the run, before anything is written
+    let mut spec = settings.spec().map_err(refused)?;
     let advice = match advise {
         Some(tolerance) => {
-            let advice = snow_dem::lab::advisor::advise(&spec, tolerance)?;
+            let advice = snow_dem::lab::advisor::advise(&spec, tolerance).map_err(refused)?;
             print!("{label}: {advice}");
             spec = advice.spec.clone();
             Some(advice)
         }
         None => None,
     };
-    let laws = settings.laws(&spec)?;
+    let laws = settings.laws(&spec).map_err(refused)?;
+    let rig = prepare(&spec, &laws).map_err(refused)?;
+    clear_run_files(out)?;
     std::fs::create_dir_all(out.join("vtk"))?;
     let scale = time_scale_for(&spec);
     let adaptive = if spec.time_scale == TimeScale::Adaptive {
@@ -399,7 +479,7 @@ fn compress_into(
             .map_err(|e| e.to_string())?,
     );
     let mut write = writer(out, &mut csv, snapshots, &bar);
-    let result = run_with(&spec, &laws, &mut write).map_err(test_error)?;
+    let result = run_rig(&spec, &laws, rig, &mut write).map_err(test_error)?;
     drop(write);
     bar.finish();
     csv.flush()?;
@@ -432,7 +512,7 @@ fn compress_into(
 /// `snow-dem compress`.
 pub fn compress(args: CompressArgs) -> Result<(), Error> {
     let settings = match &args.scene {
-        Some(path) => Settings::from_file(path)?,
+        Some(path) => Settings::from_file(path).map_err(refused)?,
         None => args.settings,
     };
     let advise = args.advise.then_some(args.advise_tolerance);
@@ -454,15 +534,19 @@ type LabelledCurve = (String, Vec<(f64, f64)>);
 pub fn sweep(args: SweepArgs) -> Result<(), Error> {
     use snow_dem::lab::rig::compression::transition;
     if args.rates.is_empty() || args.rates.iter().any(|r| !(r.is_finite() && *r > 0.0)) {
-        return Err(format!("--rates = {:?}: give positive, finite strain rates", args.rates).into());
+        return Err(refused(format!(
+            "--rates = {:?}: give positive, finite strain rates, valid range (0, inf) 1/s",
+            args.rates
+        )));
     }
     let mut rates = args.rates.clone();
     rates.sort_by(|a, b| a.total_cmp(b));
-    std::fs::create_dir_all(&args.out)?;
     let settings = match &args.scene {
-        Some(path) => Settings::from_file(path)?,
+        Some(path) => Settings::from_file(path).map_err(refused)?,
         None => args.settings.clone(),
     };
+    check_sweep(&settings, &rates)?;
+    std::fs::create_dir_all(&args.out)?;
     let (curves, rows) = sweep_rates(&settings, &rates, &args.out);
     if rows.is_empty() {
         return Err("no rate of the sweep ran to its end".into());
@@ -487,6 +571,24 @@ pub fn sweep(args: SweepArgs) -> Result<(), Error> {
     )?;
     report_sweep(&rows, found, &rates);
     println!("wrote {}", args.out.display());
+    Ok(())
+}
+
+/// Refuses a sweep of `settings` at `rates` before anything is written:
+/// the spec and laws of every rate, and the rig of the first (the sample
+/// is the same at every rate).
+fn check_sweep(settings: &Settings, rates: &[f64]) -> Result<(), Error> {
+    for (k, &rate) in rates.iter().enumerate() {
+        let at = Settings {
+            strain_rate: rate,
+            ..settings.clone()
+        };
+        let spec = at.spec().map_err(refused)?;
+        let laws = at.laws(&spec).map_err(refused)?;
+        if k == 0 {
+            prepare(&spec, &laws).map_err(refused)?;
+        }
+    }
     Ok(())
 }
 

@@ -85,7 +85,9 @@ fn main() {
     let cli = Cli::parse();
     if let Err(e) = run(cli) {
         eprintln!("error: {e}");
-        std::process::exit(1);
+        // refused input exits like a refused flag (clap's 2); a failed run with 1
+        let code = if e.is::<compress::Refused>() { 2 } else { 1 };
+        std::process::exit(code);
     }
 }
 

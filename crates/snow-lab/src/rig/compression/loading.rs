@@ -22,8 +22,28 @@ pub fn run_with(
     laws: &LawBundle,
     observe: &mut dyn FnMut(&Rig, &CompressionRecord) -> Result<(), ObserverError>,
 ) -> Result<CompressionResult, CompressionError> {
+    run_rig(spec, laws, prepare(spec, laws)?, observe)
+}
+
+/// Everything of the test `spec` with the laws `laws` that can refuse it,
+/// before it runs: the spec checked, the sample generated and the rig
+/// built at rest at the starting time scale (a step above the critical
+/// one, a density the sample cannot reach, a temperature above melting
+/// are refused here). [`run_rig`] runs it.
+pub fn prepare(spec: &CompressionSpec, laws: &LawBundle) -> Result<Rig, CompressionError> {
+    check_spec(spec)?;
+    build_with(spec, laws, time_scale_for(spec))
+}
+
+/// Runs the test `spec` on `rig`, [`prepare`]d for it with `laws`, calling
+/// `observe` after every record with the rig and the record.
+pub fn run_rig(
+    spec: &CompressionSpec,
+    laws: &LawBundle,
+    rig: Rig,
+    observe: &mut dyn FnMut(&Rig, &CompressionRecord) -> Result<(), ObserverError>,
+) -> Result<CompressionResult, CompressionError> {
     let start_scale = time_scale_for(spec);
-    let rig = build_with(spec, laws, start_scale)?;
     let mut test = Loading::new(spec, rig, start_scale);
     let records = record_count(spec);
     let mut out = Vec::with_capacity(records);

@@ -43,7 +43,7 @@ mod record;
 pub use analysis::{
     stress_drops, transition, StressDrop, Transition, BRITTLE_DROPS, DROP_DEPTH, FAILURE_DEPTH, FRACTURE_SHARE,
 };
-pub use loading::{run, run_with};
+pub use loading::{prepare, run, run_rig, run_with};
 pub use record::{CompressionRecord, CompressionSummary, RECORD_COLUMNS};
 
 /// How the time-scaling factor is chosen.
@@ -483,6 +483,10 @@ impl Rig {
 /// [`CompressionSpec`] documents.
 fn check_spec(spec: &CompressionSpec) -> Result<(), CompressionError> {
     check_positive("strain rate", spec.strain_rate, "1/s")?;
+    check_positive("grain radius", spec.sample.grain_radius, "m")?;
+    check_positive("snow density", spec.sample.density, "kg/m^3")?;
+    check_positive("sample diameter", spec.sample.diameter, "m")?;
+    check_positive("sample height", spec.sample.height, "m")?;
     snow_core::error::check_half_open("final strain", spec.final_strain, 0.0, 0.9, "1", "(0, 0.9]")?;
     check_positive("inertial-number limit", spec.inertial_limit, "1")?;
     check_positive("bond strength", spec.bond_strength, "Pa")?;
