@@ -154,8 +154,10 @@ fn each_mode_of_a_bonded_pair_rings_at_its_frequency() {
 
 /// A chain of 11 grains (10 bonds, ℓ = 10 L) clamped at grain 0 and loaded
 /// at the tip, relaxed to rest by local damping. Tip deflection under a
-/// transverse force P: δ = Pℓ³/(3EI) + Pℓ/(κGA) (Timoshenko), within 2 %;
-/// twist under a tip torque T: Tℓ/(GJ), within 1 %.
+/// transverse force P: δ = Pℓ³/(3EI) + Pℓ/(κGA) (Timoshenko), within
+/// 1e-4, tighter than the shear term Pℓ/(κGA) (0.14 % of δ; measured
+/// 1.2e-6, the geometric nonlinearity of a finite deflection); twist under
+/// a tip torque T: Tℓ/(GJ), within 1e-9 (measured 1e-16).
 #[test]
 fn bonded_chain_is_a_timoshenko_cantilever() {
     let n = 11;
@@ -177,7 +179,9 @@ fn bonded_chain_is_a_timoshenko_cantilever() {
         "cantilever bending: {delta:e} m vs {want:e} m, error {:.3e}",
         rel(delta, want)
     );
-    assert!(rel(delta, want) < 0.02, "tip deflection {delta:e} m vs {want:e} m");
+    let shear = p * ell / (kappa * g * a);
+    assert!(shear / want > 10.0 * 1e-4, "the shear term is checked");
+    assert!(rel(delta, want) < 1e-4, "tip deflection {delta:e} m vs {want:e} m");
     let v = sim.particles().velocity[idx(&sim, tip.0)].length();
     assert!(v < 1e-6 * want / sim.dt(), "not at rest: tip speed {v:e} m/s");
 
@@ -193,7 +197,7 @@ fn bonded_chain_is_a_timoshenko_cantilever() {
         "cantilever torsion: {twist:e} rad vs {want:e} rad, error {:.3e}",
         rel(twist, want)
     );
-    assert!(rel(twist, want) < 0.01, "tip twist {twist:e} rad vs {want:e} rad");
+    assert!(rel(twist, want) < 1e-9, "tip twist {twist:e} rad vs {want:e} rad");
 }
 
 #[test]

@@ -14,14 +14,17 @@
 //!   theory: v_t' = v_t − 2 μ v_n, Rω' = 5 μ v_n). Also Hertz–Mindlin in the
 //!   sliding regime, where impulse theory is exact for any compliance.
 //!
-//! Tolerance: 2 % of the analytic value throughout.
+//! Tolerance: tests 1–2 within 1e-3 of the closed forms (measured 3e-6 to
+//! 2e-5, the force–time curve 1.6e-4) and of the impact speed on rebound
+//! within 1e-4, the Al alloy sphere within 1 % of the published numbers
+//! (given to three digits); tests 4–5 within 2 %.
 
 mod common;
 use common::*;
 use snow_contact::normal::{Damping, Hertz, LinearSpringDashpot};
 use snow_contact::tangential::{CoulombSpring, Mindlin};
 use snow_contact::Frictionless;
-use snow_core::{MaterialPair, ParticleSpec, Wall};
+use snow_core::{ParticleSpec, Wall};
 
 struct Hertzian {
     e_star: f64,
@@ -61,21 +64,30 @@ impl Hertzian {
     }
 }
 
-/// Runs a normal Hertz impact; returns (time, normal force) samples from first touch.
-fn hertz_impact(mat: snow_core::Material, r: f64, v: f64, wall: bool) -> (Hertzian, Vec<(f64, f64)>, f64, f64) {
+/// What a normal Hertz impact gave: (time, normal force) samples from
+/// first touch, the largest overlap (m), the contact duration (s) and the
+/// relative speed after the contact (m/s).
+struct Impact {
+    samples: Vec<(f64, f64)>,
+    max_overlap: f64,
+    duration: f64,
+    rebound: f64,
+}
+
+/// Runs a normal Hertz impact at relative speed `v` of spheres of radius
+/// `r` (two equal ones, or one on a rigid wall). E* is the closed form,
+/// E/(1−ν²) against a rigid wall and E/(2(1−ν²)) between equal spheres,
+/// not the library's mixing rule.
+fn hertz_impact(mat: snow_core::Material, r: f64, v: f64, wall: bool) -> (Hertzian, Impact) {
     let m = 4.0 / 3.0 * std::f64::consts::PI * r.powi(3) * mat.density;
     let rigid = snow_core::Material {
         youngs_modulus: 1.0e30,
         poisson_ratio: 0.0,
         ..mat
     };
-    let pair = if wall {
-        MaterialPair::mix(&mat, &rigid)
-    } else {
-        MaterialPair::mix(&mat, &mat)
-    };
+    let plane = mat.youngs_modulus / (1.0 - mat.poisson_ratio * mat.poisson_ratio);
     let h = Hertzian {
-        e_star: pair.effective_youngs_modulus,
+        e_star: if wall { plane } else { 0.5 * plane },
         r_star: if wall { r } else { r / 2.0 },
         m_star: if wall { m } else { m / 2.0 },
         v,
@@ -145,16 +157,35 @@ fn hertz_impact(mat: snow_core::Material, r: f64, v: f64, wall: bool) -> (Hertzi
         prev = now;
     }
     let duration = t_off.expect("contact ended");
-    (h, samples, max_overlap, duration)
+    let rebound = if wall {
+        state(&sim, 0).1.z
+    } else {
+        state(&sim, 1).1.x - state(&sim, 0).1.x
+    };
+    let impact = Impact {
+        samples,
+        max_overlap,
+        duration,
+        rebound,
+    };
+    (h, impact)
 }
 
-fn check_hertz(name: &str, mat: snow_core::Material, r: f64, v: f64, wall: bool) {
-    let (h, samples, max_overlap, duration) = hertz_impact(mat, r, v, wall);
+/// Checks an impact against the closed forms within 1e-3, its rebound at
+/// the impact speed within 1e-4 (elastic), and returns it.
+fn check_hertz(name: &str, mat: snow_core::Material, r: f64, v: f64, wall: bool) -> Impact {
+    let (h, impact) = hertz_impact(mat, r, v, wall);
+    let Impact {
+        ref samples,
+        max_overlap,
+        duration,
+        rebound,
+    } = impact;
     let f_max = samples.iter().map(|s| s.1).fold(0.0, f64::max);
     let reference = h.reference_curve();
     let f_ref_max = h.force(h.max_overlap());
     let mut worst: f64 = 0.0;
-    for &(t, f) in &samples {
+    for &(t, f) in samples {
         let k = reference.partition_point(|p| p.0 < t).min(reference.len() - 1);
         worst = worst.max((f - reference[k].1).abs() / f_ref_max);
     }
@@ -168,10 +199,13 @@ fn check_hertz(name: &str, mat: snow_core::Material, r: f64, v: f64, wall: bool)
         rel(duration, h.duration()),
         worst
     );
-    assert!(rel(max_overlap, h.max_overlap()) < 0.02, "{name}: δ_max");
-    assert!(rel(f_max, f_ref_max) < 0.02, "{name}: F_max");
-    assert!(rel(duration, h.duration()) < 0.02, "{name}: duration");
-    assert!(worst < 0.02, "{name}: force–time curve off by {worst} of F_max");
+    assert!(rel(max_overlap, h.max_overlap()) < 1e-3, "{name}: δ_max");
+    assert!(rel(f_max, f_ref_max) < 1e-3, "{name}: F_max");
+    assert!(rel(duration, h.duration()) < 1e-3, "{name}: duration");
+    assert!(worst < 1e-3, "{name}: force–time curve off by {worst} of F_max");
+    println!("{name}: rebound {rebound:.5e} m/s of {v} m/s");
+    assert!(rel(rebound, v) < 1e-4, "{name}: rebound {rebound} m/s vs {v} m/s");
+    impact
 }
 
 #[test]
@@ -182,7 +216,13 @@ fn test1_elastic_normal_impact_of_two_spheres() {
 
 #[test]
 fn test2_elastic_normal_impact_on_a_rigid_wall() {
-    check_hertz("Al alloy", material(2699.0, 70e9, 0.30), 0.10, 0.2, true);
+    let al = check_hertz("Al alloy", material(2699.0, 70e9, 0.30), 0.10, 0.2, true);
+    // Chung & Ooi's published results for the Al alloy sphere, within 1 %
+    // (they are given to three digits)
+    let f_max = al.samples.iter().map(|s| s.1).fold(0.0, f64::max);
+    assert!(rel(al.max_overlap, 49.7e-6) < 0.01, "δ_max {:e} m", al.max_overlap);
+    assert!(rel(f_max, 11.4e3) < 0.01, "F_max {f_max:e} N");
+    assert!(rel(al.duration, 0.732e-3) < 0.01, "t_c {:e} s", al.duration);
     check_hertz("Mg alloy", material(1800.0, 40e9, 0.35), 0.10, 0.2, true);
 }
 
