@@ -1,7 +1,9 @@
 //! Binary Walton–Braun collision against the analytic solution
 //! (docs/references.md): e = √(K₁/K₂), force-contact duration
 //! t_c = (π/2)√(m*/K₁)(1 + e), permanent overlap α₀ = α_max (1 − e²) with
-//! α_max = v₀√(m*/K₁). Step Δt = t_c/50.
+//! α_max = v₀√(m*/K₁). Step Δt = t_c/50. Every quantity is measured from
+//! the motion: α_max the largest overlap of the grains, the end of contact
+//! where the contact force reaches zero, α₀ the overlap there.
 
 mod common;
 use common::*;
@@ -60,31 +62,35 @@ fn collide(e: f64, wall: bool) -> (Outcome, f64) {
             2.0 * R - (state(s, 1).0 - state(s, 0).0).length()
         }
     };
-    let history = |s: &snow_sim::Simulation| {
-        let store = if wall { s.wall_pairs() } else { s.pairs() };
-        (0..store.len()).map(|k| store.history_of(k)[0]).fold(0.0, f64::max)
+    let force = |s: &snow_sim::Simulation| {
+        if wall {
+            s.wall_force(0).expect("wall").length()
+        } else {
+            s.particles().force[idx(s, 0)].length()
+        }
     };
+    // contact begins where the overlap crosses zero; it ends where the
+    // force, extrapolated linearly from its last two steps (the unloading
+    // branch is linear in the overlap), reaches zero, and the overlap
+    // there is the permanent one
     let (mut t_on, mut t_off, mut alpha_max) = (None, None, 0.0f64);
+    let mut plastic = f64::NAN;
+    let mut loaded: Vec<(f64, f64, f64)> = Vec::new();
     let mut prev = (sim.time(), overlap(&sim));
     for _ in 0..2000 {
         sim.step().expect("stable");
         let now = (sim.time(), overlap(&sim));
-        alpha_max = alpha_max.max(history(&sim));
-        let plastic = alpha_max * (1.0 - e * e);
+        alpha_max = alpha_max.max(now.1);
         if t_on.is_none() && prev.1 <= 0.0 && now.1 > 0.0 {
             t_on = Some(prev.0 + (now.0 - prev.0) * (-prev.1) / (now.1 - prev.1));
         }
-        // the force vanishes when, unloading, the overlap falls to α₀
-        if t_on.is_some()
-            && t_off.is_none()
-            && alpha_max > 0.0
-            && prev.1 > plastic
-            && now.1 <= plastic
-            && now.1 < prev.1
-        {
-            t_off = Some(prev.0 + (now.0 - prev.0) * (prev.1 - plastic) / (prev.1 - now.1));
-        }
-        if t_off.is_some() && now.1 < 0.0 {
+        let f = force(&sim);
+        if f > 0.0 {
+            loaded.push((now.0, now.1, f));
+        } else if let [.., (t0, a0, f0), (t1, a1, f1)] = loaded[..] {
+            let share = f1 / (f0 - f1);
+            t_off = Some(t1 + (t1 - t0) * share);
+            plastic = a1 + (a1 - a0) * share;
             break;
         }
         prev = now;
@@ -97,7 +103,7 @@ fn collide(e: f64, wall: bool) -> (Outcome, f64) {
     let outcome = Outcome {
         restitution: v_out / v0,
         duration: t_off.expect("force ended") - t_on.expect("contact began"),
-        plastic_overlap: alpha_max * (1.0 - e * e),
+        plastic_overlap: plastic,
         max_overlap: alpha_max,
     };
     (outcome, v0 * (m_eff / K1).sqrt())
@@ -116,13 +122,14 @@ fn binary_collision_matches_walton_braun_theory() {
             rel(o.max_overlap, alpha_max)
         );
         assert!(rel(o.restitution, e) < 5e-3, "e = {e}: measured {}", o.restitution);
-        assert!(rel(o.duration, tc) < 1e-2, "e = {e}: duration {} vs {tc}", o.duration);
+        assert!(rel(o.duration, tc) < 1e-3, "e = {e}: duration {} vs {tc}", o.duration);
         assert!(
             rel(o.max_overlap, alpha_max) < 5e-3,
             "e = {e}: α_max {} vs {alpha_max}",
             o.max_overlap
         );
         let alpha0 = alpha_max * (1.0 - e * e);
+        println!("e = {e}: α₀ error {:.2e}", rel(o.plastic_overlap, alpha0));
         assert!(
             rel(o.plastic_overlap, alpha0) < 5e-3,
             "e = {e}: α₀ {} vs {alpha0}",
