@@ -256,7 +256,9 @@ fn explicit_creep_beyond_its_limit_is_stopped_by_the_monitor() {
 /// 100 times faster with S = 100. The creep law is ice with A raised 1e4
 /// times, so that relaxation competes with loading within a short run. The
 /// curves differ by less than 1 % of the peak stress (RMS over the strain
-/// range) while the inertial number of the faster run stays below 1e-3.
+/// range) while the inertial number of the faster run stays below 1e-3;
+/// run C, loading 100 times faster at S = 1, differs by more than 5 %, so
+/// that creep matters in the comparison (without creep all three agree).
 #[test]
 fn time_scaling_gives_the_same_stress_strain_curve() {
     let soft_ice = GlenCreep::arrhenius(3.0, 3.5e-21, ZERO_CELSIUS - 10.0, 60e3, 115e3).expect("valid");
@@ -317,6 +319,13 @@ fn time_scaling_gives_the_same_stress_strain_curve() {
     assert!(end_elastic > 0.0);
     assert!(i_fast < 1e-3, "the faster run must stay quasi-static: I = {i_fast:e}");
     assert!(rms < 0.01 * peak, "RMS {:.3e} of peak", rms / peak);
+    // the same fast loading without the creep rates scaled: the necks have
+    // a hundredth of the time to relax, so the curve must differ
+    let (unscaled, _) = curve(1.0, 1_600);
+    let rms_unscaled =
+        (slow.iter().zip(&unscaled).map(|(a, b)| (a.1 - b.1).powi(2)).sum::<f64>() / slow.len() as f64).sqrt();
+    eprintln!("unscaled fast loading: RMS difference {:.3e} of peak", rms_unscaled / peak);
+    assert!(rms_unscaled > 0.05 * peak, "creep changes nothing here: {:.3e}", rms_unscaled / peak);
 }
 
 /// A bond law without elastic moduli, which creep cannot relax.
