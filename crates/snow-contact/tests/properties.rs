@@ -14,12 +14,18 @@ fn ctx(dt: f64) -> StepContext {
 }
 
 fn geometry(overlap: f64, vt: DVec3) -> ContactGeometry {
+    geometry_along(DVec3::Z, overlap, vt)
+}
+
+/// A contact with unit normal `normal` and the part of `v` in its tangent
+/// plane as the tangential velocity.
+fn geometry_along(normal: DVec3, overlap: f64, v: DVec3) -> ContactGeometry {
     ContactGeometry::new(
-        DVec3::Z,
+        normal,
         overlap,
         [1e-3, 1e-3],
         0.0,
-        DVec3::new(vt.x, vt.y, 0.0),
+        v - v.dot(normal) * normal,
         0.5e-3,
         2.4e-7,
         0,
@@ -56,11 +62,18 @@ proptest! {
         }
     }
 
-    /// No friction law exceeds the Coulomb limit, whatever the history.
+    /// No friction law exceeds the Coulomb limit, whatever the history, and
+    /// its force stays in the tangent plane while the normal turns (by up
+    /// to `turn` rad a step about a random axis), so the stored spring must
+    /// be rotated with the contact.
     #[test]
     fn friction_never_exceeds_mu_times_normal_force(
         mu in 0.0f64..1.0,
-        steps in prop::collection::vec((0.0f64..10.0, -1.0f64..1.0, -1.0f64..1.0, 0.0f64..1.0e-5), 1..60),
+        turn in 0.0f64..0.5,
+        steps in prop::collection::vec(
+            (0.0f64..10.0, -1.0f64..1.0, -1.0f64..1.0, 0.0f64..1.0e-5, prop::array::uniform3(-1.0f64..1.0)),
+            1..60,
+        ),
     ) {
         let materials = MaterialTable::single(Material { friction: mu, ..Material::ICE }).expect("valid");
         let mut laws: Vec<Box<dyn TangentialLaw>> = vec![
@@ -71,8 +84,14 @@ proptest! {
         for law in laws.iter_mut() {
             law.prepare(&materials).expect("prepared");
             let mut h = vec![0.0; law.history_len()];
-            for &(fnorm, vx, vy, overlap) in &steps {
-                let g = geometry(overlap.max(1e-9), DVec3::new(vx, vy, 0.0));
+            let mut normal = DVec3::Z;
+            for &(fnorm, vx, vy, overlap, axis) in &steps {
+                let axis = DVec3::from(axis);
+                if axis.length() > 1e-3 {
+                    normal = glam::DQuat::from_axis_angle(axis.normalize(), turn) * normal;
+                    normal = normal.normalize();
+                }
+                let g = geometry_along(normal, overlap.max(1e-9), DVec3::new(vx, vy, 0.3 * vx));
                 let n = NormalForce::new(fnorm, 1e5, 0.0);
                 let t = law.force(&g, &n, &mut h, &ctx(1e-6));
                 prop_assert!(t.force.length() <= mu * fnorm * (1.0 + 1e-12) + 1e-300,

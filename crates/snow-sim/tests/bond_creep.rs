@@ -322,10 +322,22 @@ fn time_scaling_gives_the_same_stress_strain_curve() {
     // the same fast loading without the creep rates scaled: the necks have
     // a hundredth of the time to relax, so the curve must differ
     let (unscaled, _) = curve(1.0, 1_600);
-    let rms_unscaled =
-        (slow.iter().zip(&unscaled).map(|(a, b)| (a.1 - b.1).powi(2)).sum::<f64>() / slow.len() as f64).sqrt();
-    eprintln!("unscaled fast loading: RMS difference {:.3e} of peak", rms_unscaled / peak);
-    assert!(rms_unscaled > 0.05 * peak, "creep changes nothing here: {:.3e}", rms_unscaled / peak);
+    let rms_unscaled = (slow
+        .iter()
+        .zip(&unscaled)
+        .map(|(a, b)| (a.1 - b.1).powi(2))
+        .sum::<f64>()
+        / slow.len() as f64)
+        .sqrt();
+    eprintln!(
+        "unscaled fast loading: RMS difference {:.3e} of peak",
+        rms_unscaled / peak
+    );
+    assert!(
+        rms_unscaled > 0.05 * peak,
+        "creep changes nothing here: {:.3e}",
+        rms_unscaled / peak
+    );
 }
 
 /// A bond law without elastic moduli, which creep cannot relax.

@@ -19,25 +19,39 @@ fn model() -> ContactModel {
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
-    /// Without walls and gravity the contact forces of a random cluster sum
-    /// to zero and their moments about the origin too, at every step.
+    /// Without walls and gravity the contact forces of a random cluster (2
+    /// to 26 grains of random radius and velocity on a jittered lattice,
+    /// pressed together) sum to zero and their moments about the origin
+    /// too, at every step, with friction and rolling on; a
+    /// cluster that carries no contact force over the run is no test and is
+    /// rejected (Walton–Braun takes an overlap a contact starts with as
+    /// permanent: it carries force only once the grains press on).
     #[test]
     fn contact_forces_obey_newtons_third_law_and_balance_moments(
-        grains in prop::collection::vec((prop::array::uniform3(0.0f64..4.0e-3), 0.3e-3f64..0.6e-3, prop::array::uniform3(-0.5f64..0.5)), 2..25),
+        grains in prop::collection::vec((prop::array::uniform3(-5.0e-6f64..5.0e-6), 0.45e-3f64..0.55e-3, prop::array::uniform3(-0.5f64..0.5)), 2..27),
     ) {
-        // no pair may start overlapping by more than 30 % of its effective radius
-        for (a, ga) in grains.iter().enumerate() {
-            for gb in &grains[a + 1..] {
-                let d = (DVec3::from(ga.0) - DVec3::from(gb.0)).length();
-                let r_eff = ga.1 * gb.1 / (ga.1 + gb.1);
-                prop_assume!(ga.1 + gb.1 - d < 0.3 * r_eff);
-            }
-        }
+        // on a jittered cubic lattice of 1.05 mm: neighbours overlap by at
+        // most 0.06 mm, below 30 % of their effective radius
+        let grains: Vec<([f64; 3], f64, [f64; 3])> = grains
+            .iter()
+            .enumerate()
+            .map(|(k, (jitter, r, v))| {
+                let site = [(k % 3) as f64, ((k / 3) % 3) as f64, (k / 9) as f64];
+                (std::array::from_fn(|c| 1.05e-3 * site[c] + jitter[c]), *r, *v)
+            })
+            .collect();
         let materials = MaterialTable::single(Material::ICE).expect("valid");
         let mut p = Particles::new();
+        // the grains fall towards their centre (1 m/s) on top of their own
+        // velocities, so that touching pairs press on
+        let centre = grains.iter().map(|g| DVec3::from(g.0)).sum::<DVec3>() / grains.len() as f64;
         for (x, r, v) in &grains {
-            p.add(ParticleSpec::new(DVec3::from(*x), *r).with_velocity(DVec3::from(*v)), &materials).expect("valid");
+            let x = DVec3::from(*x);
+            let inwards = (centre - x).normalize_or_zero();
+            let spec = ParticleSpec::new(x, *r).with_velocity(DVec3::from(*v) + inwards);
+            p.add(spec, &materials).expect("valid");
         }
+        let mut loaded = false;
         let mut sim = SimulationBuilder::new(p, materials, model()).build().expect("valid");
         for _ in 0..20 {
             sim.step().expect("stable");
@@ -45,9 +59,11 @@ proptest! {
             let total: DVec3 = p.force.iter().sum();
             let moment: DVec3 = (0..p.len()).map(|i| p.position[i].cross(p.force[i]) + p.torque[i]).sum();
             let scale: f64 = p.force.iter().map(|f| f.length()).sum::<f64>() + 1e-30;
+            loaded |= scale > 1e-30;
             prop_assert!(total.length() <= 1e-12 * scale, "net force {total} of {scale}");
             prop_assert!(moment.length() <= 1e-12 * scale * 1e-2, "net moment {moment}");
         }
+        prop_assume!(loaded);
     }
 }
 
