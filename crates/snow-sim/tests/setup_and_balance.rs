@@ -22,7 +22,7 @@ proptest! {
     /// Without walls and gravity the contact forces of a random cluster (2
     /// to 26 grains of random radius and velocity on a jittered lattice,
     /// pressed together) sum to zero and their moments about the origin
-    /// too, at every step, with friction and rolling on; a
+    /// too, at every step, with friction on; a
     /// cluster that carries no contact force over the run is no test and is
     /// rejected (Walton–Braun takes an overlap a contact starts with as
     /// permanent: it carries force only once the grains press on).
