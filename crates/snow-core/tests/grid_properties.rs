@@ -82,8 +82,14 @@ proptest! {
             store.history_mut()[2 * k..2 * k + 2].copy_from_slice(&v);
             expected.insert(key, v);
         }
-        let report = store.merge(&keyed(&new));
+        let candidates = keyed(&new);
+        let report = store.merge(&candidates);
         prop_assert_eq!(report.kept + report.added, store.len());
+        // exactly the candidates, in their order, with their grain indices
+        prop_assert_eq!(store.keys(), &candidates.iter().map(|c| c.0).collect::<Vec<_>>()[..]);
+        prop_assert_eq!(store.first(), &candidates.iter().map(|c| c.1).collect::<Vec<_>>()[..]);
+        let kept = candidates.iter().filter(|c| expected.contains_key(&c.0)).count();
+        prop_assert_eq!(report.kept, kept);
         for (k, key) in store.keys().iter().enumerate() {
             match expected.get(key) {
                 Some(v) => prop_assert_eq!(store.history_of(k), &v[..]),
