@@ -52,8 +52,12 @@ fn run_to_rupture(sim: &mut Simulation) -> (snow_bond::RuptureEvent, usize) {
 }
 
 /// Pulled apart slowly (about 7000 steps to failure), the bond breaks in
-/// tension at F = σ_t A within 1 %; turned oppositely at both ends, in
-/// bending at M = σ_t I / r_b; twisted, in shear at M = τ_c J / r_b.
+/// tension at F = σ_t A within 1e-3 (one step of ~7000 overshoots by
+/// 1.4e-4); turned oppositely at both ends, in
+/// bending at M = σ_t I / r_b; twisted, in shear at M = τ_c J / r_b. Each
+/// breaks at the step at which the prescribed motion brings its stress to
+/// the strength (stretch σ_t L / E, relative rotation σ_t L / (E r_b) or
+/// τ_c L / (G r_b), all reached at 1.2 ms): within one step of it.
 #[test]
 fn bonds_break_at_their_strength_in_each_mode() {
     let (a, i, j) = (PI * RB * RB, PI * RB.powi(4) / 4.0, PI * RB.powi(4) / 2.0);
@@ -65,10 +69,19 @@ fn bonds_break_at_their_strength_in_each_mode() {
     let mut sim = driven_pair(DVec3::new(stretch / time_to_break, 0.0, 0.0), DVec3::ZERO, DVec3::ZERO);
     let (e, steps) = run_to_rupture(&mut sim);
     assert!(steps > 5000, "loading too fast to resolve: {steps} steps");
+    let on_time = |sim: &Simulation, steps: usize, mode: &str| {
+        let t = steps as f64 * sim.dt();
+        eprintln!("{mode}: broke at {t:e} s, the strength reached at {time_to_break:e} s");
+        assert!(
+            (t - time_to_break).abs() <= sim.dt(),
+            "{mode}: broke at {t:e} s, not {time_to_break:e} s"
+        );
+    };
+    on_time(&sim, steps, "tension");
     eprintln!("tension: {:e} N vs {:e} N", e.load.axial, SIGMA_T * a);
     assert_eq!(e.mode, RuptureMode::Tension);
     assert!(
-        rel(e.load.axial, SIGMA_T * a) < 0.01,
+        rel(e.load.axial, SIGMA_T * a) < 1e-3,
         "{:e} vs {:e}",
         e.load.axial,
         SIGMA_T * a
@@ -79,11 +92,12 @@ fn bonds_break_at_their_strength_in_each_mode() {
     let theta = SIGMA_T * l / (law.youngs_modulus() * RB);
     let w = DVec3::new(0.0, 0.0, 0.5 * theta / time_to_break);
     let mut sim = driven_pair(DVec3::ZERO, -w, w);
-    let (e, _) = run_to_rupture(&mut sim);
+    let (e, steps) = run_to_rupture(&mut sim);
+    on_time(&sim, steps, "bending");
     let want = SIGMA_T * i / RB;
     eprintln!("bending: {:e} N m vs {want:e} N m", e.load.bending);
     assert_eq!(e.mode, RuptureMode::Tension);
-    assert!(rel(e.load.bending, want) < 0.01, "{:e} vs {want:e}", e.load.bending);
+    assert!(rel(e.load.bending, want) < 1e-3, "{:e} vs {want:e}", e.load.bending);
     assert!(
         e.load.shear < 1e-6 * e.load.bending / l,
         "pure bending carries no shear"
@@ -92,11 +106,12 @@ fn bonds_break_at_their_strength_in_each_mode() {
     let phi = TAU_C * l / (law.shear_modulus() * RB);
     let w = DVec3::new(0.5 * phi / time_to_break, 0.0, 0.0);
     let mut sim = driven_pair(DVec3::ZERO, -w, w);
-    let (e, _) = run_to_rupture(&mut sim);
+    let (e, steps) = run_to_rupture(&mut sim);
+    on_time(&sim, steps, "torsion");
     let want = TAU_C * j / RB;
     eprintln!("torsion: {:e} N m vs {want:e} N m", e.load.twisting);
     assert_eq!(e.mode, RuptureMode::Shear);
-    assert!(rel(e.load.twisting, want) < 0.01, "{:e} vs {want:e}", e.load.twisting);
+    assert!(rel(e.load.twisting, want) < 1e-3, "{:e} vs {want:e}", e.load.twisting);
 }
 
 /// Grain 1 pressed onto the fixed grain 0 by a constant force touches it;
