@@ -136,7 +136,8 @@ fn bad_scene_files_are_refused_before_anything_is_written() {
 }
 
 /// A run that starts removes the earlier run's files first: the old
-/// advice and snapshot are gone, the new series has its header.
+/// advice and snapshot are gone, the new series has its header and its
+/// records, and the summary's peak is the series' largest stress.
 #[test]
 fn a_run_replaces_the_earlier_run_s_files() {
     let dir = folder("replace");
@@ -160,7 +161,17 @@ fn a_run_replaces_the_earlier_run_s_files() {
     let series = std::fs::read_to_string(dir.join("stress_strain.csv")).expect("series");
     assert!(series.starts_with("strain,stress_pa"), "{series}");
     assert_eq!(series.lines().count(), 6, "header and five records");
-    assert!(dir.join("summary.json").exists());
+    // the summary's peak is the series' largest stress, bit for bit
+    let peak = series
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).expect("stress").parse::<f64>().expect("number"))
+        .fold(f64::MIN, f64::max);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).expect("summary")).expect("json");
+    assert_eq!(summary["peak_stress_pa"].as_f64(), Some(peak), "{summary}");
+    assert_eq!(summary["slow_law_interval"].as_u64(), Some(1));
+    assert!(summary["grains"].as_u64().is_some_and(|n| n > 100), "{summary}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
