@@ -62,7 +62,7 @@ fn main() -> Result<(), Error> {
 }
 
 /// The binary collision, full and advised, each timed over 20,000
-/// collisions (the runs, not the building of their scenes).
+/// collisions (the runs, not the building and dropping of their scenes).
 fn collision() -> Result<(), Error> {
     let scene = CollisionScene {
         radius_m: 0.5e-3,
@@ -77,10 +77,11 @@ fn collision() -> Result<(), Error> {
         let mut wall = 0.0;
         let mut restitution = 0.0;
         for _ in 0..20_000 {
-            let sim = collision_scene(Box::new(VelocityVerlet::new()), fraction, &laws, friction)?;
+            let mut sim = collision_scene(Box::new(VelocityVerlet::new()), fraction, &laws, friction)?;
             let started = std::time::Instant::now();
-            restitution = run_collision(sim).restitution;
+            restitution = run_collision(&mut sim).restitution;
             wall += started.elapsed().as_secs_f64();
+            drop(sim);
         }
         Ok((restitution, wall))
     };

@@ -214,9 +214,9 @@ fn the_advised_collision_keeps_its_restitution_within_the_tolerance() {
     };
     assert!(advise_collision(&across, DEFAULT_TOLERANCE).expect("valid").friction);
     let laws = SnowLaws::default();
-    let full = run_collision(collision_scene(Box::new(VelocityVerlet::new()), 0.2, &laws, true).expect("builds"));
+    let full = run_collision(&mut collision_scene(Box::new(VelocityVerlet::new()), 0.2, &laws, true).expect("builds"));
     let scene_of = collision_scene(Box::new(VelocityVerlet::new()), advice.time_step_safety, &laws, false);
-    let advised = run_collision(scene_of.expect("builds"));
+    let advised = run_collision(&mut scene_of.expect("builds"));
     eprintln!(
         "restitution: full {:.6}, advised {:.6} at {:.3}",
         full.restitution, advised.restitution, advice.time_step_safety

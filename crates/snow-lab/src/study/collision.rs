@@ -61,7 +61,7 @@ pub fn binary_collision(size: StudySize) -> Result<StudyTable, StudyError> {
 /// 0.1 m/s each, frictionless) with `integrator` at `fraction` of the
 /// critical step, under the normal law of `laws`; NaN if it diverged.
 pub fn collide(integrator: Box<dyn Integrator>, fraction: f64, laws: &SnowLaws) -> Result<Collision, StudyError> {
-    Ok(run_collision(collision_scene(integrator, fraction, laws, false)?))
+    Ok(run_collision(&mut collision_scene(integrator, fraction, laws, false)?))
 }
 
 /// The study's collision before it starts (see [`collide`]), with the
@@ -96,7 +96,7 @@ pub fn collision_scene(
 
 /// Runs a collision of [`collision_scene`] until the contact force ends:
 /// its restitution and force-contact duration, NaN if it diverged.
-pub fn run_collision(mut sim: Simulation) -> Collision {
+pub fn run_collision(sim: &mut Simulation) -> Collision {
     let dt = sim.dt();
     // the step and force of the first two and of the last two steps with force
     let mut first: Vec<(f64, f64)> = Vec::with_capacity(2);
