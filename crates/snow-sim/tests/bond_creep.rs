@@ -127,6 +127,19 @@ fn driven_bonds_creep_at_the_glen_rate_in_every_mode() {
     eprintln!("steady creep rates: largest error {worst:.2e}");
 }
 
+/// The driven pair at −10 °C with time scale `scale`, step `dt` and creep
+/// (backward Euler) looked at every `interval`-th step, stretched in one
+/// step to `sigma0` (Pa) and then held.
+fn held(sigma0: f64, scale: f64, dt: f64, interval: u64) -> Simulation {
+    let stretch = sigma0 / E * L;
+    let v = DVec3::new(stretch / dt, 0.0, 0.0);
+    let mut sim = driven_every(v, DVec3::ZERO, -10.0, scale, CreepScheme::BackwardEuler, dt, interval);
+    sim.step().expect("stable");
+    let j = idx(&sim, 1);
+    sim.particles_mut().velocity[j] = DVec3::ZERO;
+    sim
+}
+
 /// Held at a fixed stretch, the bond's stress relaxes as
 /// σ₀ (1 + 2 E b σ₀² t)^(−1/2) (n = 3) within 1 % over three decades of
 /// (scaled) time, with S Δt = τ_r(σ₀)/100.
@@ -139,19 +152,7 @@ fn a_held_bond_relaxes_as_the_maxwell_glen_solution() {
     let tau = relaxation_time(E, b, 3.0, sigma0);
     let dt = 1e-7;
     let scale = tau / 100.0 / dt;
-    // stretched in one step to σ₀, then held
-    let stretch = sigma0 / E * L;
-    let mut sim = driven(
-        DVec3::new(stretch / dt, 0.0, 0.0),
-        DVec3::ZERO,
-        -10.0,
-        scale,
-        CreepScheme::BackwardEuler,
-        dt,
-    );
-    sim.step().expect("stable");
-    let j = idx(&sim, 1);
-    sim.particles_mut().velocity[j] = DVec3::ZERO;
+    let mut sim = held(sigma0, scale, dt, 1);
     let first = sim.bond_stresses()[0].tensile;
     let mut elapsed = scale * dt;
     for decade in [1.0, 10.0, 100.0, 1000.0] {
@@ -181,19 +182,7 @@ fn creep_looked_at_every_tenth_step_relaxes_as_the_glen_solution() {
     let tau = relaxation_time(E, b, 3.0, sigma0);
     let dt = 1e-7;
     let scale = tau / 1000.0 / dt;
-    let stretch = sigma0 / E * L;
-    let mut sim = driven_every(
-        DVec3::new(stretch / dt, 0.0, 0.0),
-        DVec3::ZERO,
-        -10.0,
-        scale,
-        CreepScheme::BackwardEuler,
-        dt,
-        10,
-    );
-    sim.step().expect("stable");
-    let j = idx(&sim, 1);
-    sim.particles_mut().velocity[j] = DVec3::ZERO;
+    let mut sim = held(sigma0, scale, dt, 10);
     for decade in [1.0, 10.0, 100.0, 1000.0] {
         let looks = (decade * 100.0) as u64;
         sim.run(10 * looks - sim.step_count()).expect("stable");
