@@ -337,13 +337,28 @@ pub struct CompressArgs {
     /// Output folder.
     #[arg(long, default_value = "results/compress")]
     out: PathBuf,
+    #[command(flatten)]
+    advice: AdviceArgs,
+}
+
+/// The model advisor's flags of `compress` and `sweep`.
+#[derive(Args, Debug, Clone, Copy)]
+pub struct AdviceArgs {
     /// Run the cheapest model the model advisor finds (slow laws whose predicted effect stays under
-    /// --advise-tolerance switched off); prints what it switched off and why, and writes advice.json.
+    /// --advise-tolerance switched off, the largest time step and slow-law interval within it); prints what it
+    /// switched off and set and why, and writes advice.json beside each summary.
     #[arg(long)]
     advise: bool,
     /// Largest relative change of the peak or plateau stress that the advisor may accept, in (0, 1].
-    #[arg(long, default_value_t = snow_dem::lab::advisor::DEFAULT_TOLERANCE)]
+    #[arg(long, default_value_t = snow_dem::lab::advisor::DEFAULT_TOLERANCE, allow_hyphen_values = true)]
     advise_tolerance: f64,
+}
+
+impl AdviceArgs {
+    /// The advisor's tolerance, if asked for.
+    fn tolerance(self) -> Option<f64> {
+        self.advise.then_some(self.advise_tolerance)
+    }
 }
 
 /// Arguments of `snow-dem sweep`.
@@ -361,6 +376,8 @@ pub struct SweepArgs {
     /// Output folder (one subfolder per rate and the comparison plot).
     #[arg(long, default_value = "results/sweep")]
     out: PathBuf,
+    #[command(flatten)]
+    advice: AdviceArgs,
 }
 
 /// Reads `mono`, `uniform:S` or `lognormal:SIGMA`.
@@ -515,7 +532,7 @@ pub fn compress(args: CompressArgs) -> Result<(), Error> {
         Some(path) => Settings::from_file(path).map_err(refused)?,
         None => args.settings,
     };
-    let advise = args.advise.then_some(args.advise_tolerance);
+    let advise = args.advice.tolerance();
     compress_into(&settings, &args.out, "compress", advise).map(|_| ())
 }
 
@@ -545,9 +562,10 @@ pub fn sweep(args: SweepArgs) -> Result<(), Error> {
         Some(path) => Settings::from_file(path).map_err(refused)?,
         None => args.settings.clone(),
     };
-    check_sweep(&settings, &rates)?;
+    let advise = args.advice.tolerance();
+    check_sweep(&settings, &rates, advise)?;
     std::fs::create_dir_all(&args.out)?;
-    let (curves, rows) = sweep_rates(&settings, &rates, &args.out);
+    let (curves, rows) = sweep_rates(&settings, &rates, &args.out, advise);
     if rows.is_empty() {
         return Err("no rate of the sweep ran to its end".into());
     }
@@ -574,16 +592,20 @@ pub fn sweep(args: SweepArgs) -> Result<(), Error> {
     Ok(())
 }
 
-/// Refuses a sweep of `settings` at `rates` before anything is written:
-/// the spec and laws of every rate, and the rig of the first (the sample
-/// is the same at every rate).
-fn check_sweep(settings: &Settings, rates: &[f64]) -> Result<(), Error> {
+/// Refuses a sweep of `settings` at `rates`, advised at tolerance
+/// `advise` if given, before anything is written: the spec, advice and
+/// laws of every rate, and the rig of the first (the sample is the same at
+/// every rate).
+fn check_sweep(settings: &Settings, rates: &[f64], advise: Option<f64>) -> Result<(), Error> {
     for (k, &rate) in rates.iter().enumerate() {
         let at = Settings {
             strain_rate: rate,
             ..settings.clone()
         };
-        let spec = at.spec().map_err(refused)?;
+        let mut spec = at.spec().map_err(refused)?;
+        if let Some(tolerance) = advise {
+            spec = snow_dem::lab::advisor::advise(&spec, tolerance).map_err(refused)?.spec;
+        }
         let laws = at.laws(&spec).map_err(refused)?;
         if k == 0 {
             prepare(&spec, &laws).map_err(refused)?;
@@ -592,11 +614,16 @@ fn check_sweep(settings: &Settings, rates: &[f64]) -> Result<(), Error> {
     Ok(())
 }
 
-/// Runs the test of `settings` at each of `rates` into a subfolder of
-/// `out`: the curves and the rows of the rates that ran to their end (a
+/// Runs the test of `settings` at each of `rates` (each advised at
+/// tolerance `advise`, if given) into a subfolder of `out`: the curves and the rows of the rates that ran to their end (a
 /// rate that fails, too fast for quasi-statics or unstable, is reported
 /// and left out; the others go on).
-fn sweep_rates(settings: &Settings, rates: &[f64], out: &Path) -> (Vec<LabelledCurve>, Vec<SweepRow>) {
+fn sweep_rates(
+    settings: &Settings,
+    rates: &[f64],
+    out: &Path,
+    advise: Option<f64>,
+) -> (Vec<LabelledCurve>, Vec<SweepRow>) {
     let mut curves = Vec::new();
     let mut rows = Vec::new();
     for &rate in rates {
@@ -605,7 +632,7 @@ fn sweep_rates(settings: &Settings, rates: &[f64], out: &Path) -> (Vec<LabelledC
             ..settings.clone()
         };
         let label = format!("{rate:.1e} 1/s");
-        let result = match compress_into(&settings, &out.join(format!("rate_{rate:.2e}")), &label, None) {
+        let result = match compress_into(&settings, &out.join(format!("rate_{rate:.2e}")), &label, advise) {
             Ok(r) => r,
             Err(e) => {
                 eprintln!("{label}: left out of the sweep: {e}");

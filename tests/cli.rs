@@ -182,6 +182,11 @@ fn a_bad_sweep_is_refused_before_anything_is_written() {
     for (name, args, word) in [
         ("rates", vec!["--rates=-1,4e-2"], "--rates"),
         ("warm", vec!["--rates", "4e-2", "--temperature", "5"], "temperature"),
+        (
+            "tolerance",
+            vec!["--rates", "4e-2", "--advise", "--advise-tolerance", "3"],
+            "advisor tolerance",
+        ),
     ] {
         let dir = folder(&format!("sweep-{name}"));
         let out = dir.to_string_lossy().into_owned();
@@ -194,4 +199,43 @@ fn a_bad_sweep_is_refused_before_anything_is_written() {
         assert_eq!(listing(&dir), ["stress_strain.csv"], "{args:?} wrote into the folder");
         let _ = std::fs::remove_dir_all(&dir);
     }
+}
+
+/// An advised sweep runs every rate with its advice and writes it beside
+/// the rate's summary, whose step and interval are the advised ones.
+#[test]
+fn an_advised_sweep_writes_each_rate_s_advice() {
+    let dir = folder("sweep-advised");
+    let out = dir.to_string_lossy().into_owned();
+    let args = [
+        "sweep",
+        "--rates",
+        "4e-2,4.6e-5",
+        "--grains",
+        "200",
+        "--final-strain",
+        "0.0005",
+        "--records",
+        "5",
+        "--advise",
+        "--out",
+        &out,
+    ];
+    let (code, message) = snow_dem(&args);
+    assert_eq!(code, 0, "{message}");
+    for rate in ["rate_4.00e-2", "rate_4.60e-5"] {
+        let read = |name: &str| -> serde_json::Value {
+            let text = std::fs::read_to_string(dir.join(rate).join(name)).expect("written");
+            serde_json::from_str(&text).expect("json")
+        };
+        let (advice, summary) = (read("advice.json"), read("summary.json"));
+        let settings = advice["settings"].as_array().expect("settings");
+        assert_eq!(summary["time_step_safety"], settings[0]["value"], "{rate}");
+        assert_eq!(
+            summary["slow_law_interval"].as_f64(),
+            settings[1]["value"].as_f64(),
+            "{rate}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }
