@@ -11,13 +11,11 @@ use super::*;
 /// their cost off the steps in which they would change nothing. Creep
 /// keeps a clock per bond (the store's pending creep time), because its
 /// rate varies as σ^(n−1) from bond to bond; sintering one clock for the
-/// thinnest neck. Both are looked at only every
-/// [`BondModel::slow_interval`]-th pass, and then act over the scaled time
-/// since they were last looked at.
+/// thinnest neck. Both are looked at only in the passes the simulation
+/// says (every [`BondModel::slow_interval`]-th step), and then act over the
+/// scaled time since they were last looked at.
 #[derive(Debug, Clone, Copy, Default)]
 pub(super) struct SlowClocks {
-    /// Passes so far.
-    passes: u64,
     /// Scaled time since creep was last looked at, s.
     creep: f64,
     /// Scaled time since sintering was last applied, s.
@@ -27,18 +25,17 @@ pub(super) struct SlowClocks {
 }
 
 impl SlowClocks {
-    /// The slow laws of this pass: none between two looks; at a look,
+    /// The slow laws of this pass: none unless it is a `look`; at a look,
     /// creep with the law's moduli over the time since the last look (each
     /// bond keeps its own clock), and sintering when the thinnest neck
     /// would grow by a relative [`SLOW_STEP`] over the scaled time since
     /// it was last applied (which then starts anew).
-    fn laws<'a>(&mut self, model: &'a BondModel, ctx: &StepContext) -> SlowLaws<'a> {
+    fn laws<'a>(&mut self, model: &'a BondModel, ctx: &StepContext, look: bool) -> SlowLaws<'a> {
         let law = model.law();
         let slow = self;
-        slow.passes += 1;
         slow.creep += ctx.rate_dt();
         slow.sintering += ctx.rate_dt();
-        if slow.passes % model.slow_interval() != 0 {
+        if !look {
             return SlowLaws::default();
         }
         let elapsed = std::mem::take(&mut slow.creep);
@@ -200,10 +197,10 @@ impl Grains<'_> {
 
 impl BondEngine {
     /// Adds every bond's force and moments to the grains, and marks the
-    /// bonds that break.
-    pub(crate) fn compute(&mut self, ctx: &StepContext, k: &mut KinematicsMut<'_>) -> BondStats {
+    /// bonds that break; the slow laws are looked at if `look`.
+    pub(crate) fn compute(&mut self, ctx: &StepContext, k: &mut KinematicsMut<'_>, look: bool) -> BondStats {
         self.broken.clear();
-        let slow = self.slow.laws(&self.model, ctx);
+        let slow = self.slow.laws(&self.model, ctx, look);
         let pass = GroupPass {
             model: &self.model,
             ctx,

@@ -139,8 +139,9 @@ impl Simulation {
             finish.as_ref().map(|f| f as &Finish<'_, PartitionEnd>),
         );
         self.stats = stats;
+        let look = self.slow_laws_due();
         if let Some(b) = &mut self.bonds {
-            self.bond_stats = b.compute(&ctx, &mut self.particles.kinematics_mut());
+            self.bond_stats = b.compute(&ctx, &mut self.particles.kinematics_mut(), look);
             if self.bond_stats.grew > 0 {
                 // thicker necks are stiffer
                 self.include_bonds_in_critical_step();
@@ -156,11 +157,20 @@ impl Simulation {
         ends
     }
 
-    /// Removes broken bonds and, every [`BondModel::slow_interval`]-th
-    /// step, forms new ones.
+    /// Whether this step looks at the slow laws (creep, sintering, bond
+    /// formation): every [`BondModel::slow_interval`]-th step.
     ///
     /// [`BondModel::slow_interval`]: snow_bond::BondModel::slow_interval
+    fn slow_laws_due(&self) -> bool {
+        self.bonds
+            .as_ref()
+            .is_some_and(|b| self.step % b.model().slow_interval() == 0)
+    }
+
+    /// Removes broken bonds and, when the slow laws are due, forms new
+    /// ones.
     fn bond_lifecycle(&mut self) {
+        let due = self.slow_laws_due();
         let ctx = self.step_context();
         let Some(b) = &mut self.bonds else {
             return;
@@ -173,9 +183,7 @@ impl Simulation {
             let overlap = radius[i] + radius[j] - (x[j] - x[i]).length();
             self.engine.add_candidate(&self.model, key, [a, c], pair, overlap);
         }
-        let formation = b.model().formation();
-        let due = self.step % b.model().slow_interval() == 0;
-        if let Some(rule) = formation.filter(|_| due) {
+        if let Some(rule) = b.model().formation().filter(|_| due) {
             let min = rule.min_duration();
             self.engine
                 .sustained_contacts(&self.particles, min, &mut self.sustained);
