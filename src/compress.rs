@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Deserialize;
+use snow_dem::lab::advisor::Advice;
 use snow_dem::lab::laws::{LawBundle, LawRegistry, CALIBRATED_NECK_STRENGTH};
 use snow_dem::lab::output::{write_bonds_vtk, write_stress_strain_png, write_stress_strain_svg, write_vtk, CsvSeries};
 use snow_dem::lab::rig::compression::{
@@ -452,29 +453,61 @@ fn writer<'a>(
     }
 }
 
-/// Runs one test into `out`.
+/// A test whose every input has been checked: its spec (advised, if
+/// asked), the advice and the laws.
+struct Plan {
+    spec: CompressionSpec,
+    advice: Option<Advice>,
+    laws: LawBundle,
+}
+
+impl Plan {
+    /// The plan of `settings`, advised at tolerance `advise` if given;
+    /// anything wrong is [`Refused`].
+    fn of(settings: &Settings, advise: Option<f64>) -> Result<Self, Error> {
+        let mut spec = settings.spec().map_err(refused)?;
+        let advice = match advise {
+            Some(tolerance) => {
+                let advice = snow_dem::lab::advisor::advise(&spec, tolerance).map_err(refused)?;
+                spec = advice.spec.clone();
+                Some(advice)
+            }
+            None => None,
+        };
+        let laws = settings.laws(&spec).map_err(refused)?;
+        Ok(Self { spec, advice, laws })
+    }
+
+    /// The rig of the plan, built at rest; a scene that cannot be built is
+    /// [`Refused`].
+    fn prepare(&self) -> Result<Rig, Error> {
+        prepare(&self.spec, &self.laws).map_err(refused)
+    }
+}
+
+/// Runs one test into `out`: everything that can refuse it before anything
+/// is written.
 fn compress_into(
     settings: &Settings,
     out: &Path,
     label: &str,
     advise: Option<f64>,
 ) -> Result<CompressionResult, Error> {
-    // everything that can refuse the run, before anything is written
-    let mut spec = settings.spec().map_err(refused)?;
-    let advice = match advise {
-        Some(tolerance) => {
-            let advice = snow_dem::lab::advisor::advise(&spec, tolerance).map_err(refused)?;
-            print!("{label}: {advice}");
-            spec = advice.spec.clone();
-            Some(advice)
-        }
-        None => None,
-    };
-    let laws = settings.laws(&spec).map_err(refused)?;
-    let rig = prepare(&spec, &laws).map_err(refused)?;
+    let plan = Plan::of(settings, advise)?;
+    let rig = plan.prepare()?;
+    run_into(settings, &plan, rig, out, label)
+}
+
+/// Runs the test of `plan` on its prepared `rig` into `out` (with the
+/// snapshots `settings` asks for), replacing an earlier run's files.
+fn run_into(settings: &Settings, plan: &Plan, rig: Rig, out: &Path, label: &str) -> Result<CompressionResult, Error> {
+    let Plan { spec, advice, laws } = plan;
+    if let Some(advice) = advice {
+        print!("{label}: {advice}");
+    }
     clear_run_files(out)?;
     std::fs::create_dir_all(out.join("vtk"))?;
-    let scale = time_scale_for(&spec);
+    let scale = time_scale_for(spec);
     let adaptive = if spec.time_scale == TimeScale::Adaptive {
         " at the start, adaptive"
     } else {
@@ -490,13 +523,13 @@ fn compress_into(
     } else {
         settings.vtk_strains.clone()
     };
-    let bar = ProgressBar::new(record_count(&spec) as u64);
+    let bar = ProgressBar::new(record_count(spec) as u64);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} records, {elapsed} elapsed, ETA {eta} {msg}")
             .map_err(|e| e.to_string())?,
     );
     let mut write = writer(out, &mut csv, snapshots, &bar);
-    let result = run_rig(&spec, &laws, rig, &mut write).map_err(test_error)?;
+    let result = run_rig(spec, laws, rig, &mut write).map_err(test_error)?;
     drop(write);
     bar.finish();
     csv.flush()?;
@@ -504,7 +537,7 @@ fn compress_into(
     write_stress_strain_svg(&out.join("stress_strain.svg"), &curve)?;
     write_stress_strain_png(&out.join("stress_strain.png"), &curve)?;
     std::fs::write(out.join("summary.json"), serde_json::to_string_pretty(&result.summary)?)?;
-    if let Some(advice) = &advice {
+    if let Some(advice) = advice {
         std::fs::write(out.join("advice.json"), serde_json::to_string_pretty(advice)?)?;
     }
     let s = &result.summary;
@@ -562,10 +595,9 @@ pub fn sweep(args: SweepArgs) -> Result<(), Error> {
         Some(path) => Settings::from_file(path).map_err(refused)?,
         None => args.settings.clone(),
     };
-    let advise = args.advice.tolerance();
-    check_sweep(&settings, &rates, advise)?;
+    let (plans, first) = check_sweep(&settings, &rates, args.advice.tolerance())?;
     std::fs::create_dir_all(&args.out)?;
-    let (curves, rows) = sweep_rates(&settings, &rates, &args.out, advise);
+    let (curves, rows) = sweep_rates(&plans, first, &args.out);
     if rows.is_empty() {
         return Err("no rate of the sweep ran to its end".into());
     }
@@ -592,47 +624,44 @@ pub fn sweep(args: SweepArgs) -> Result<(), Error> {
     Ok(())
 }
 
-/// Refuses a sweep of `settings` at `rates`, advised at tolerance
-/// `advise` if given, before anything is written: the spec, advice and
-/// laws of every rate, and the rig of the first (the sample is the same at
-/// every rate).
-fn check_sweep(settings: &Settings, rates: &[f64], advise: Option<f64>) -> Result<(), Error> {
-    for (k, &rate) in rates.iter().enumerate() {
+/// The settings of one rate of a sweep and their plan.
+type RatePlan = (Settings, Plan);
+
+/// The settings and plan of each rate of a sweep of `settings` at
+/// `rates`, advised at tolerance `advise` if given, and the rig of the
+/// first rate (the sample is the same at every rate): a sweep any of whose
+/// rates is refused is refused before anything is written.
+fn check_sweep(settings: &Settings, rates: &[f64], advise: Option<f64>) -> Result<(Vec<RatePlan>, Option<Rig>), Error> {
+    let mut plans = Vec::with_capacity(rates.len());
+    for &rate in rates {
         let at = Settings {
             strain_rate: rate,
             ..settings.clone()
         };
-        let mut spec = at.spec().map_err(refused)?;
-        if let Some(tolerance) = advise {
-            spec = snow_dem::lab::advisor::advise(&spec, tolerance).map_err(refused)?.spec;
-        }
-        let laws = at.laws(&spec).map_err(refused)?;
-        if k == 0 {
-            prepare(&spec, &laws).map_err(refused)?;
-        }
+        let plan = Plan::of(&at, advise)?;
+        plans.push((at, plan));
     }
-    Ok(())
+    let first = plans.first().map(|(_, plan)| plan.prepare()).transpose()?;
+    Ok((plans, first))
 }
 
-/// Runs the test of `settings` at each of `rates` (each advised at
-/// tolerance `advise`, if given) into a subfolder of `out`: the curves and the rows of the rates that ran to their end (a
-/// rate that fails, too fast for quasi-statics or unstable, is reported
-/// and left out; the others go on).
-fn sweep_rates(
-    settings: &Settings,
-    rates: &[f64],
-    out: &Path,
-    advise: Option<f64>,
-) -> (Vec<LabelledCurve>, Vec<SweepRow>) {
+/// Runs the test of each rate's settings and plan into a subfolder of
+/// `out`, the first on the rig `first` built for it: the curves and the
+/// rows of the rates that ran to their end (a rate that fails, too fast
+/// for quasi-statics or unstable, is reported and left out; the others go
+/// on).
+fn sweep_rates(plans: &[RatePlan], mut first: Option<Rig>, out: &Path) -> (Vec<LabelledCurve>, Vec<SweepRow>) {
     let mut curves = Vec::new();
     let mut rows = Vec::new();
-    for &rate in rates {
-        let settings = Settings {
-            strain_rate: rate,
-            ..settings.clone()
-        };
+    for (settings, plan) in plans {
+        let rate = settings.strain_rate;
         let label = format!("{rate:.1e} 1/s");
-        let result = match compress_into(&settings, &out.join(format!("rate_{rate:.2e}")), &label, advise) {
+        let rig = match first.take() {
+            Some(rig) => Ok(rig),
+            None => plan.prepare(),
+        };
+        let dir = out.join(format!("rate_{rate:.2e}"));
+        let result = match rig.and_then(|rig| run_into(settings, plan, rig, &dir, &label)) {
             Ok(r) => r,
             Err(e) => {
                 eprintln!("{label}: left out of the sweep: {e}");

@@ -41,9 +41,14 @@ fn snow_dem(args: &[&str]) -> (i32, String) {
 /// `compress` with `args` into a folder holding an earlier run: exit code
 /// 2, each of `words` in the message, and the folder as it was.
 fn refused(name: &str, args: &[&str], words: &[&str]) {
+    refused_by("compress", name, args, words);
+}
+
+/// [`refused`] for the command `command`.
+fn refused_by(command: &str, name: &str, args: &[&str], words: &[&str]) {
     let dir = folder(name);
     let out = dir.to_string_lossy().into_owned();
-    let mut all = vec!["compress"];
+    let mut all = vec![command];
     all.extend_from_slice(args);
     all.extend_from_slice(&["--out", &out]);
     let (code, message) = snow_dem(&all);
@@ -179,26 +184,19 @@ fn a_run_replaces_the_earlier_run_s_files() {
 /// nothing.
 #[test]
 fn a_bad_sweep_is_refused_before_anything_is_written() {
-    for (name, args, word) in [
-        ("rates", vec!["--rates=-1,4e-2"], "--rates"),
-        ("warm", vec!["--rates", "4e-2", "--temperature", "5"], "temperature"),
-        (
-            "tolerance",
-            vec!["--rates", "4e-2", "--advise", "--advise-tolerance", "3"],
-            "advisor tolerance",
-        ),
-    ] {
-        let dir = folder(&format!("sweep-{name}"));
-        let out = dir.to_string_lossy().into_owned();
-        let mut all = vec!["sweep"];
-        all.extend_from_slice(&args);
-        all.extend_from_slice(&["--out", &out]);
-        let (code, message) = snow_dem(&all);
-        assert_eq!(code, 2, "{args:?}: {message}");
-        assert!(message.contains(word), "{message}");
-        assert_eq!(listing(&dir), ["stress_strain.csv"], "{args:?} wrote into the folder");
-        let _ = std::fs::remove_dir_all(&dir);
-    }
+    refused_by("sweep", "sweep-rates", &["--rates=-1,4e-2"], &["--rates", "(0, inf)"]);
+    refused_by(
+        "sweep",
+        "sweep-warm",
+        &["--rates", "4e-2", "--temperature", "5"],
+        &["temperature", "(0, 273.15]"],
+    );
+    refused_by(
+        "sweep",
+        "sweep-tolerance",
+        &["--rates", "4e-2", "--advise", "--advise-tolerance", "3"],
+        &["advisor tolerance", "(0, 1]"],
+    );
 }
 
 /// An advised sweep runs every rate with its advice and writes it beside
