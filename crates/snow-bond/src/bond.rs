@@ -21,6 +21,7 @@ use crate::law::{BondLoad, BondStress};
 /// never summed from increments. Pair constants (effective mass and moment
 /// of inertia) are also fixed at birth.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Bond {
     radius: f64,
     rest_length: f64,
@@ -33,6 +34,7 @@ pub struct Bond {
 /// Where and when a bond was born: its rest axis, both grains' orientations
 /// at bonding and the time (cold data, kept beside the bonds in the store).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct BondOrigin {
     /// Bond axis at bonding (unit, i to j).
     pub axis: DVec3,

@@ -12,6 +12,7 @@ use crate::kinematics::BondKinematics;
 /// The load a bond carries, as magnitudes in the bond frame.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 #[non_exhaustive]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct BondLoad {
     /// Axial force F_n, N (tension positive).
     pub axial: f64,
@@ -73,6 +74,7 @@ impl BondLoad {
 /// Peak stresses at the rim of a bond, Pa.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 #[non_exhaustive]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct BondStress {
     /// σ_max = F_n/A + |M_b| r_b/I, Pa (tension positive; negative when the
     /// whole section is in compression).

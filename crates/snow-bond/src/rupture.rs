@@ -13,6 +13,7 @@ use crate::law::{BondLoad, BondStress};
 /// may add a mode.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 #[non_exhaustive]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum RuptureMode {
     /// The tensile criterion alone was exceeded.
     Tension,
@@ -62,6 +63,7 @@ impl RuptureMode {
 /// A bond that broke.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[non_exhaustive]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct RuptureEvent {
     /// Time of rupture, s.
     pub time: f64,

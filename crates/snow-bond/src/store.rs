@@ -38,6 +38,7 @@ pub struct BondColumns<'a> {
 /// the grain arrays nearly in sequence. Lookup by key goes through a
 /// key-sorted index.
 #[derive(Debug, Clone, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct BondStore {
     keys: Vec<PairKey>,
     ends: Vec<[u32; 2]>,
@@ -149,6 +150,43 @@ impl BondStore {
             creep_state: &mut self.creep_state,
             creep_width: self.creep_width,
         }
+    }
+
+    /// Whether the store is whole (for a store read from a saved state):
+    /// every column as long as the store, the key index a permutation in
+    /// key order, every grain index below `grains`. Says what is not.
+    pub fn check_consistent(&self, grains: usize) -> Result<(), String> {
+        let n = self.len();
+        let columns = [
+            self.ends.len(),
+            self.bonds.len(),
+            self.origins.len(),
+            self.stress.len(),
+            self.pending_creep.len(),
+            self.by_key.len(),
+        ];
+        let whole = columns.iter().all(|&c| c == n)
+            && self.history.len() == n * self.width
+            && self.creep_state.len() == n * self.creep_width;
+        if !whole {
+            return Err(format!(
+                "bond store columns of lengths {columns:?}, {} history and {} creep values for {n} bonds",
+                self.history.len(),
+                self.creep_state.len()
+            ));
+        }
+        if self.ends.iter().flatten().any(|&i| i as usize >= grains) {
+            return Err(format!("a bond end outside the {grains} grains"));
+        }
+        let ordered = self.by_key.iter().all(|&k| (k as usize) < n)
+            && self
+                .by_key
+                .windows(2)
+                .all(|w| self.keys[w[0] as usize] < self.keys[w[1] as usize]);
+        if !ordered {
+            return Err("a bond key index out of key order".into());
+        }
+        Ok(())
     }
 
     /// Index of the bond with `key` (binary search).

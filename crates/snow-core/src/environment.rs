@@ -14,6 +14,7 @@ const ZERO_CELSIUS: f64 = 273.15;
 /// negligible (small inertial number). Rate laws therefore advance by
 /// [`crate::StepContext::rate_dt`] = S Δt.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Environment {
     temperature_k: f64,
     time_scale: f64,

@@ -17,6 +17,7 @@ use crate::error::{check_positive, ParamError};
 /// the cell edge grows so that there are at most `4 N + 64` cells. Build is
 /// O(N) (counting sort).
 #[derive(Debug, Clone)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct NeighbourGrid {
     skin: f64,
     cell_size: f64,

@@ -9,6 +9,7 @@ use crate::particles::ParticleTag;
 /// Identity of an unordered pair: the lower of two 32-bit ids in the high
 /// half, the higher in the low half. Sorting keys sorts by lower id first.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct PairKey(pub u64);
 
 impl PairKey {
@@ -72,6 +73,7 @@ pub struct MergeReport {
 /// Candidate pairs with their dense indices and a flat history of `width`
 /// f64 per pair (`history[k * width .. (k + 1) * width]` belongs to pair k).
 #[derive(Debug, Clone, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct PairStore {
     keys: Vec<PairKey>,
     first: Vec<u32>,

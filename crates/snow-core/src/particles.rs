@@ -89,6 +89,7 @@ impl ParticleSpec {
 /// inverse mass and inverse inertia are zero (they act as infinitely heavy);
 /// [`Particles::mass`] keeps the real mass.
 #[derive(Debug, Clone, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Particles {
     /// Centre positions, m.
     pub position: Vec<DVec3>,
@@ -166,6 +167,41 @@ impl Particles {
         let free = self.motion[i] == MotionKind::Free;
         self.inv_mass[i] = if free { 1.0 / self.mass[i] } else { 0.0 };
         self.inv_inertia[i] = if free { 1.0 / self.inertia[i] } else { 0.0 };
+    }
+
+    /// Whether the store is whole (for a store read from a saved state):
+    /// every column as long as the store, the tags and their index a
+    /// permutation of each other. Says what is not.
+    pub fn check_consistent(&self) -> Result<(), String> {
+        let n = self.len();
+        let columns = [
+            self.velocity.len(),
+            self.angular_velocity.len(),
+            self.orientation.len(),
+            self.force.len(),
+            self.torque.len(),
+            self.radius.len(),
+            self.mass.len(),
+            self.inv_mass.len(),
+            self.inertia.len(),
+            self.inv_inertia.len(),
+            self.material.len(),
+            self.motion.len(),
+            self.tag.len(),
+        ];
+        if columns.iter().any(|&c| c != n) {
+            return Err(format!("grain columns of lengths {columns:?} for {n} grains"));
+        }
+        let tags = self.index_of_tag.len();
+        let indexed = self
+            .tag
+            .iter()
+            .enumerate()
+            .all(|(i, t)| (t.0 as usize) < tags && self.index_of_tag[t.0 as usize] as usize == i);
+        if !indexed {
+            return Err("grain tags that do not match their index".into());
+        }
+        Ok(())
     }
 
     /// Radii, m.

@@ -11,6 +11,7 @@
 
 pub mod advisor;
 pub mod calibrate;
+pub mod checkpoint;
 pub mod laws;
 pub mod measure;
 pub mod output;

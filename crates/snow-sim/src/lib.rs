@@ -25,3 +25,5 @@ pub use engine::{ForceStats, CHUNK};
 pub use error::{ObserverError, RunError, SetupError};
 pub use interaction::Interaction;
 pub use simulation::{PointLoad, Simulation};
+#[cfg(feature = "serde")]
+pub use simulation::{RestoreError, SimulationState};

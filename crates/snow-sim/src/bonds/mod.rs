@@ -33,11 +33,16 @@ use snow_core::{KinematicsMut, PairKey, ParamError, ParticleTag, Particles, Step
 
 mod lifecycle;
 mod pass;
+#[cfg(feature = "serde")]
+mod saved;
 
 use pass::{GroupOut, SlowClocks};
+#[cfg(feature = "serde")]
+pub(crate) use saved::SavedBonds;
 
 /// What the last bond pass found.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct BondStats {
     /// Intact bonds before the pass.
     pub bonds: usize,

@@ -15,6 +15,7 @@ use super::*;
 /// says (every [`BondModel::slow_interval`]-th step), and then act over the
 /// scaled time since they were last looked at.
 #[derive(Debug, Clone, Copy, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(super) struct SlowClocks {
     /// Scaled time since creep was last looked at, s.
     creep: f64,

@@ -43,6 +43,8 @@ mod compute;
 mod near;
 mod partition;
 mod rebuild;
+#[cfg(feature = "serde")]
+mod saved;
 mod visit;
 
 #[cfg(test)]
@@ -62,6 +64,7 @@ pub const CHUNK: usize = BATCH;
 
 /// What one force pass found.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct ForceStats {
     /// Elastic energy stored in all contacts, J (zero after a pass that
     /// did not ask for it, [`StepContext::energy`]: the steps inside a run
@@ -132,6 +135,7 @@ struct BatchScratch {
 /// tangential law's, then (if bonds may form) the time in contact, padded
 /// to at least one value.
 #[derive(Debug, Clone, Copy)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 struct Layout {
     width: usize,
     normal: usize,
@@ -143,6 +147,7 @@ struct Layout {
 /// the history of its partition's pairs and its material pair (kept here,
 /// so that the pass reads one array per pair, sixteen bytes a pair).
 #[derive(Debug, Clone, Copy)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 struct NearPair {
     first: u32,
     second: u32,
@@ -172,6 +177,7 @@ struct Foreign {
 
 /// One partition: the grains it owns and the pairs it computes.
 #[derive(Debug, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 struct Partition {
     grains: std::ops::Range<usize>,
     pairs: std::ops::Range<usize>,
@@ -185,15 +191,19 @@ struct Partition {
     near_touched: Vec<bool>,
     /// Contributions to the grains of each partition other than this one
     /// (indexed by the receiving partition).
+    #[cfg_attr(feature = "serde", serde(skip))]
     foreign: Vec<Vec<Foreign>>,
     /// Force of the partition's grains on each wall, N.
+    #[cfg_attr(feature = "serde", serde(skip))]
     wall_force: Vec<DVec3>,
+    #[cfg_attr(feature = "serde", serde(skip))]
     scratch: ChunkScratch,
     stats: ForceStats,
 }
 
 /// The contact lists of a simulation and the buffers of the force pass.
 #[derive(Debug)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(crate) struct ContactEngine {
     pairs: PairStore,
     pair_material: Vec<u32>,
@@ -216,8 +226,10 @@ pub(crate) struct ContactEngine {
     /// did not touch at the last force pass).
     wall_touched: Vec<bool>,
     partitions: Vec<Partition>,
+    #[cfg_attr(feature = "serde", serde(skip))]
     candidates: Vec<[u32; 2]>,
     /// Work of each grain's pairs at the last rebuild (scratch).
+    #[cfg_attr(feature = "serde", serde(skip))]
     work: Vec<u32>,
 }
 

@@ -18,7 +18,12 @@ use crate::pool::WorkerPool;
 
 mod checks;
 mod edit;
+#[cfg(feature = "serde")]
+mod state;
 mod step;
+
+#[cfg(feature = "serde")]
+pub use state::{RestoreError, SimulationState};
 
 /// A DEM simulation: grains, walls, the contact model and the integrator,
 /// composed from boxed laws by [`crate::SimulationBuilder`].
@@ -108,6 +113,7 @@ pub(crate) enum Pending {
 
 /// A constant external force and moment on one grain.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct PointLoad {
     /// The grain.
     pub grain: ParticleTag,

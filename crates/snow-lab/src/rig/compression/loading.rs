@@ -2,6 +2,7 @@
 //! time scale adapted and the inertial number watched.
 
 use super::analysis::{ruptures_by_mode, summarise};
+use super::checkpoint::{CompressionCheckpoint, Resumable};
 use super::*;
 
 /// Runs the test `spec` with the snow laws of `spec`
@@ -43,12 +44,34 @@ pub fn run_rig(
     rig: Rig,
     observe: &mut dyn FnMut(&Rig, &CompressionRecord) -> Result<(), ObserverError>,
 ) -> Result<CompressionResult, CompressionError> {
-    let start_scale = time_scale_for(spec);
-    let mut test = Loading::new(spec, rig, start_scale);
+    run_resumable(spec, laws, rig, None, observe, &mut |_| Ok(()))
+}
+
+/// Runs the test `spec` on `rig`, [`prepare`]d for it with `laws`, from
+/// its start or, given `from`, from that checkpoint on; calling `observe`
+/// after every record with the rig and the record, then `save` with the
+/// test as it stands ([`Resumable::checkpoint`] makes its checkpoint). A
+/// test resumed from a checkpoint records, and ends, bitwise as one never
+/// stopped.
+pub fn run_resumable(
+    spec: &CompressionSpec,
+    laws: &LawBundle,
+    rig: Rig,
+    from: Option<CompressionCheckpoint>,
+    observe: &mut dyn FnMut(&Rig, &CompressionRecord) -> Result<(), ObserverError>,
+    save: &mut dyn FnMut(&Resumable<'_>) -> Result<(), ObserverError>,
+) -> Result<CompressionResult, CompressionError> {
     let records = record_count(spec);
-    let mut out = Vec::with_capacity(records);
+    let (mut test, mut out, wall0) = match from {
+        Some(checkpoint) => checkpoint.resume(spec, rig, records)?,
+        None => (
+            Loading::new(spec, rig, time_scale_for(spec)),
+            Vec::with_capacity(records),
+            0.0,
+        ),
+    };
     let started = Instant::now();
-    for k in 1..=records {
+    for k in out.len() + 1..=records {
         // the record's strain; the time step may shrink as bonds stiffen
         let target = spec.final_strain * k as f64 / records as f64;
         test.advance(target)?;
@@ -57,46 +80,58 @@ pub fn run_rig(
         observe(&test.rig, &record).map_err(CompressionError::Observer)?;
         out.push(record);
         test.adapt()?;
+        let now = Resumable {
+            test: &test,
+            records: &out,
+            wall_time_s: wall0 + started.elapsed().as_secs_f64(),
+        };
+        save(&now).map_err(CompressionError::Observer)?;
     }
-    let rig = &test.rig;
+    let (rig, at) = (&test.rig, &test.at);
     let summary = summarise(
         &out,
         spec,
-        [start_scale, test.scale],
-        test.max_inertial,
-        test.warnings,
+        [at.start_scale, at.scale],
+        at.max_inertial,
+        at.warnings,
         &rig.report,
-        test.bonds0,
+        at.bonds0,
         rig.sim.step_count(),
         rig.sim.dt(),
-        started.elapsed().as_secs_f64(),
+        wall0 + started.elapsed().as_secs_f64(),
         laws.names(),
     );
     Ok(CompressionResult { records: out, summary })
 }
 
 /// A test under way: the rig and the state of its loading.
-struct Loading<'a> {
-    spec: &'a CompressionSpec,
-    rig: Rig,
+pub(super) struct Loading<'a> {
+    pub(super) spec: &'a CompressionSpec,
+    pub(super) rig: Rig,
+    pub(super) at: LoadingState,
+}
+
+/// Where the loading of a test stands.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub(super) struct LoadingState {
     /// Time scale at the start and now.
-    start_scale: f64,
-    scale: f64,
+    pub(super) start_scale: f64,
+    pub(super) scale: f64,
     /// Initial height, m, and full platen speed at the current S, m/s.
-    height: f64,
-    speed: f64,
+    pub(super) height: f64,
+    pub(super) speed: f64,
     /// Bonds at the start.
-    bonds0: usize,
+    pub(super) bonds0: usize,
     /// Duration of the ramp, s of simulated time.
-    ramp_time: f64,
+    pub(super) ramp_time: f64,
     /// Running peak of the axial stress, Pa.
-    peak: f64,
+    pub(super) peak: f64,
     /// Largest inertial number so far.
-    max_inertial: f64,
+    pub(super) max_inertial: f64,
     /// Records above the inertial limit.
-    warnings: usize,
+    pub(super) warnings: usize,
     /// Whether the platen has reached its full speed.
-    full_speed: bool,
+    pub(super) full_speed: bool,
 }
 
 impl<'a> Loading<'a> {
@@ -106,9 +141,7 @@ impl<'a> Loading<'a> {
         let bonds0 = rig.sim.bonds().map_or(0, |b| b.len());
         // the ramp: v(t) = v (1 − cos(π t / t_r)) / 2 covers the ramp strain in t_r
         let ramp_time = 2.0 * spec.ramp_strain.min(0.5 * spec.final_strain) * height / speed;
-        Self {
-            spec,
-            rig,
+        let at = LoadingState {
             start_scale: scale,
             scale,
             height,
@@ -119,7 +152,8 @@ impl<'a> Loading<'a> {
             max_inertial: 0.0,
             warnings: 0,
             full_speed: false,
-        }
+        };
+        Self { spec, rig, at }
     }
 
     /// Runs until the strain reaches `target`: along the ramp, then at
@@ -128,20 +162,22 @@ impl<'a> Loading<'a> {
         let rig = &mut self.rig;
         while rig.strain() < target * (1.0 - 1e-12) {
             let t = rig.sim.time();
-            if t < self.ramp_time {
-                rig.set_platen_speed(self.speed * 0.5 * (1.0 - (std::f64::consts::PI * t / self.ramp_time).cos()))?;
+            if t < self.at.ramp_time {
+                rig.set_platen_speed(
+                    self.at.speed * 0.5 * (1.0 - (std::f64::consts::PI * t / self.at.ramp_time).cos()),
+                )?;
                 rig.sim.run(RAMP_UPDATE)?;
             } else {
-                if !self.full_speed {
-                    rig.set_platen_speed(self.speed)?;
-                    self.full_speed = true;
+                if !self.at.full_speed {
+                    rig.set_platen_speed(self.at.speed)?;
+                    self.at.full_speed = true;
                 }
-                let left = (target - rig.strain()) * self.height / (self.speed * rig.sim.dt());
+                let left = (target - rig.strain()) * self.at.height / (self.at.speed * rig.sim.dt());
                 rig.sim.run((left.ceil().max(1.0) as u64).min(PEAK_EVERY))?;
             }
             // the running peak between records too (a brittle sample may
             // fail and unload between two records)
-            self.peak = self.peak.max(rig.platen_forces()[1] / rig.area);
+            self.at.peak = self.at.peak.max(rig.platen_forces()[1] / rig.area);
         }
         Ok(())
     }
@@ -151,11 +187,11 @@ impl<'a> Loading<'a> {
         let rig = &self.rig;
         let [bottom, top] = rig.platen_forces();
         let stress = top / rig.area;
-        self.peak = self.peak.max(stress);
+        self.at.peak = self.at.peak.max(stress);
         // the test's stress scale is its running peak (the current stress
         // passes through zero in every stress drop)
-        let inertial = if self.peak > 0.0 {
-            inertial_number(self.spec, self.scale, self.peak)
+        let inertial = if self.at.peak > 0.0 {
+            inertial_number(self.spec, self.at.scale, self.at.peak)
         } else {
             0.0
         };
@@ -176,9 +212,9 @@ impl<'a> Loading<'a> {
             dissipated_j: e.dissipated,
             inertial_number: inertial,
             physical_time_s: sim.physical_time(),
-            time_scale: self.scale,
+            time_scale: self.at.scale,
         };
-        self.max_inertial = self.max_inertial.max(inertial);
+        self.at.max_inertial = self.at.max_inertial.max(inertial);
         record
     }
 
@@ -194,11 +230,11 @@ impl<'a> Loading<'a> {
                         inertial,
                         limit: spec.inertial_limit,
                         strain: record.strain,
-                        time_scale: self.scale,
-                        suggested: self.scale * spec.inertial_limit / inertial,
+                        time_scale: self.at.scale,
+                        suggested: self.at.scale * spec.inertial_limit / inertial,
                     })
                 }
-                OnInertia::Warn => self.warnings += 1,
+                OnInertia::Warn => self.at.warnings += 1,
             }
         }
         Ok(())
@@ -207,14 +243,14 @@ impl<'a> Loading<'a> {
     /// Raises an adaptive time scale with the running peak stress.
     fn adapt(&mut self) -> Result<(), ParamError> {
         let spec = self.spec;
-        if spec.time_scale == TimeScale::Adaptive && self.full_speed && self.peak > spec.reference_stress {
-            let wanted = self.start_scale * (self.peak / spec.reference_stress).sqrt();
-            let next = wanted.min(self.scale * (1.0 + ADAPTIVE_GROWTH));
-            if next > self.scale {
-                self.scale = next;
-                self.speed = self.scale * spec.strain_rate * self.height;
-                self.rig.set_time_scale(self.scale)?;
-                self.rig.set_platen_speed(self.speed)?;
+        if spec.time_scale == TimeScale::Adaptive && self.at.full_speed && self.at.peak > spec.reference_stress {
+            let wanted = self.at.start_scale * (self.at.peak / spec.reference_stress).sqrt();
+            let next = wanted.min(self.at.scale * (1.0 + ADAPTIVE_GROWTH));
+            if next > self.at.scale {
+                self.at.scale = next;
+                self.at.speed = self.at.scale * spec.strain_rate * self.at.height;
+                self.rig.set_time_scale(self.at.scale)?;
+                self.rig.set_platen_speed(self.at.speed)?;
             }
         }
         Ok(())

@@ -37,13 +37,15 @@ use crate::laws::{LawBundle, LawNames, SnowLaws};
 use crate::sample::{generate, SampleReport, SampleSpec};
 
 mod analysis;
+mod checkpoint;
 mod loading;
 mod record;
 
 pub use analysis::{
     stress_drops, transition, StressDrop, Transition, BRITTLE_DROPS, DROP_DEPTH, FAILURE_DEPTH, FRACTURE_SHARE,
 };
-pub use loading::{prepare, run, run_rig, run_with};
+pub use checkpoint::{CompressionCheckpoint, Resumable};
+pub use loading::{prepare, run, run_resumable, run_rig, run_with};
 pub use record::{CompressionRecord, CompressionSummary, RECORD_COLUMNS};
 
 /// How the time-scaling factor is chosen.
@@ -312,6 +314,9 @@ pub enum CompressionError {
     /// An observer failed.
     #[error("observer failed: {0}")]
     Observer(#[source] ObserverError),
+    /// A checkpoint that is not of this test.
+    #[error("the checkpoint is not of this test: {0}")]
+    Checkpoint(String),
 }
 
 /// The result of a test.

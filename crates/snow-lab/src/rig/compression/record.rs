@@ -3,7 +3,7 @@
 use super::*;
 
 /// One row of the stress–strain series.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct CompressionRecord {
     /// Axial strain (platen displacement / initial height).
     pub strain: f64,
