@@ -5,13 +5,18 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use snow_dem::lab::advisor::Advice;
 use snow_dem::lab::laws::{LawBundle, LawRegistry, CALIBRATED_NECK_STRENGTH};
 use snow_dem::lab::output::{write_bonds_vtk, write_stress_strain_png, write_stress_strain_svg, write_vtk, CsvSeries};
 use snow_dem::lab::rig::compression::{
-    prepare, record_count, run_rig, time_scale_for, CompressionError, CompressionRecord, CompressionResult,
-    CompressionSpec, ObserverError, OnInertia, Rig, Sintering, TimeScale, RECORD_COLUMNS,
+    prepare, record_count, run_resumable, time_scale_for, CompressionCheckpoint, CompressionError, CompressionRecord,
+    CompressionResult, CompressionSpec, ObserverError, OnInertia, Rig, Sintering, TimeScale, RECORD_COLUMNS,
+};
+
+use crate::checkpointing::{
+    catch_interrupt, read_checkpoint, CheckpointArgs, Checkpointer, Interrupted, RunCommand, CHECKPOINT_FILE,
+    COMMAND_FILE,
 };
 use snow_dem::lab::sample::{Generator, GrainSizes, SampleSpec};
 
@@ -68,7 +73,8 @@ fn check_memory(grains: usize) -> Result<(), Error> {
 
 /// Files a compression writes into its folder: a run that starts removes
 /// them first, so that the folder never holds a mix of two runs.
-const RUN_FILES: [&str; 6] = [
+const RUN_FILES: [&str; 7] = [
+    CHECKPOINT_FILE,
     "stress_strain.csv",
     "stress_strain.svg",
     "stress_strain.png",
@@ -96,7 +102,7 @@ fn clear_run_files(out: &Path) -> Result<(), Error> {
 /// Settings of a compression test (flags, or keys of a `--scene` TOML file,
 /// whose `[contact.*]` and `[bond.*]` tables name laws: see
 /// `snow_dem::lab::laws`).
-#[derive(Args, Debug, Clone, Deserialize)]
+#[derive(Args, Debug, Clone, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Settings {
     /// Physical axial strain rate, 1/s.
@@ -340,6 +346,8 @@ pub struct CompressArgs {
     out: PathBuf,
     #[command(flatten)]
     advice: AdviceArgs,
+    #[command(flatten)]
+    checkpoint: CheckpointArgs,
 }
 
 /// The model advisor's flags of `compress` and `sweep`.
@@ -379,6 +387,8 @@ pub struct SweepArgs {
     out: PathBuf,
     #[command(flatten)]
     advice: AdviceArgs,
+    #[command(flatten)]
+    checkpoint: CheckpointArgs,
 }
 
 /// Reads `mono`, `uniform:S` or `lognormal:SIGMA`.
@@ -426,14 +436,14 @@ fn test_error(e: CompressionError) -> Error {
 }
 
 /// The observer of a test into `out`: the CSV row of every record, VTK
-/// snapshots at the strains `snapshots`, and the progress bar.
+/// snapshots at the strains `snapshots` from the `next`-th on, and the
+/// progress bar.
 fn writer<'a>(
     out: &'a Path,
     csv: &'a mut CsvSeries,
-    snapshots: Vec<f64>,
+    (snapshots, mut next): (Vec<f64>, usize),
     bar: &'a ProgressBar,
 ) -> impl FnMut(&Rig, &CompressionRecord) -> Result<(), ObserverError> + 'a {
-    let mut next = 0;
     move |rig, r| {
         let sim = &rig.sim;
         csv.row(&r.values()).map_err(|e| format!("stress_strain.csv: {e}"))?;
@@ -485,54 +495,117 @@ impl Plan {
     }
 }
 
-/// Runs one test into `out`: everything that can refuse it before anything
-/// is written.
-fn compress_into(
-    settings: &Settings,
-    out: &Path,
-    label: &str,
-    advise: Option<f64>,
-) -> Result<CompressionResult, Error> {
-    let plan = Plan::of(settings, advise)?;
+/// Runs the test of `command` into `out`: everything that can refuse it
+/// before anything is written; when `resume`d, from the checkpoint in `out`
+/// if it holds one.
+fn compress_into(command: &RunCommand, out: &Path, label: &str, resume: bool) -> Result<CompressionResult, Error> {
+    let plan = Plan::of(&command.settings, command.advise_tolerance)?;
+    let from = if resume { read_checkpoint(out)? } else { None };
     let rig = plan.prepare()?;
-    run_into(settings, &plan, rig, out, label)
+    if from.is_none() {
+        // the command, for `resume`, replaces an earlier run's
+        std::fs::create_dir_all(out)?;
+        command.write(out)?;
+    }
+    let go_on = GoOn {
+        every: command.checkpoint,
+        from,
+    };
+    run_into(&command.settings, &plan, rig, out, label, go_on)
+}
+
+/// Where a test starts and when it saves its checkpoints.
+struct GoOn {
+    every: CheckpointArgs,
+    /// The checkpoint it goes on from (`None`: its start).
+    from: Option<CompressionCheckpoint>,
+}
+
+/// The snapshots at the strains `snapshots` that the records `done` have
+/// passed.
+fn snapshots_passed(snapshots: &[f64], done: &[CompressionRecord]) -> usize {
+    let last = done.last().map_or(f64::NEG_INFINITY, |r| r.strain);
+    snapshots.iter().take_while(|&&s| last >= s - 1e-12).count()
 }
 
 /// Runs the test of `plan` on its prepared `rig` into `out` (with the
-/// snapshots `settings` asks for), replacing an earlier run's files.
-fn run_into(settings: &Settings, plan: &Plan, rig: Rig, out: &Path, label: &str) -> Result<CompressionResult, Error> {
+/// snapshots `settings` asks for), from its start (replacing an earlier
+/// run's files) or from the checkpoint of `go_on` (rewriting the series up
+/// to it), saving checkpoints as `go_on` says.
+fn run_into(
+    settings: &Settings,
+    plan: &Plan,
+    rig: Rig,
+    out: &Path,
+    label: &str,
+    go_on: GoOn,
+) -> Result<CompressionResult, Error> {
     let Plan { spec, advice, laws } = plan;
     if let Some(advice) = advice {
         print!("{label}: {advice}");
     }
-    clear_run_files(out)?;
+    if go_on.from.is_none() {
+        clear_run_files(out)?;
+    }
     std::fs::create_dir_all(out.join("vtk"))?;
+    let done = go_on.from.as_ref().map_or(&[][..], |c| c.records());
+    announce(spec, label, done.len());
+    let mut csv = CsvSeries::create(&out.join("stress_strain.csv"), &RECORD_COLUMNS)?;
+    for r in done {
+        csv.row(&r.values())?;
+    }
+    let snapshots: Vec<f64> = if settings.vtk_strains.is_empty() {
+        (0..=4).map(|k| k as f64 / 4.0 * spec.final_strain).collect()
+    } else {
+        settings.vtk_strains.clone()
+    };
+    let passed = snapshots_passed(&snapshots, done);
+    let bar = ProgressBar::new(record_count(spec) as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} records, {elapsed} elapsed, ETA {eta} {msg}")
+            .map_err(|e| e.to_string())?,
+    );
+    bar.set_position(done.len() as u64);
+    catch_interrupt();
+    let mut saver = Checkpointer::new(out, go_on.every, go_on.from.as_ref().map_or(0, |c| c.step_count()));
+    let mut write = writer(out, &mut csv, (snapshots, passed), &bar);
+    let result = run_resumable(spec, laws, rig, go_on.from, &mut write, &mut |now| saver.offer(now));
+    drop(write);
+    let result = match result {
+        Err(CompressionError::Observer(e)) if e.is::<Interrupted>() => {
+            csv.flush()?;
+            return Err(e);
+        }
+        other => other.map_err(test_error)?,
+    };
+    bar.finish();
+    csv.flush()?;
+    write_result(out, label, advice.as_ref(), &result)?;
+    Ok(result)
+}
+
+/// Prints what the test of `spec` does, and from which record it goes on.
+fn announce(spec: &CompressionSpec, label: &str, done: usize) {
     let scale = time_scale_for(spec);
     let adaptive = if spec.time_scale == TimeScale::Adaptive {
         " at the start, adaptive"
     } else {
         ""
     };
+    let from = if done > 0 {
+        format!(", going on from record {done}")
+    } else {
+        String::new()
+    };
     println!(
-        "{label}: strain rate {:e} 1/s at {} °C to strain {}, time scale S = {scale:.4e}{adaptive}",
+        "{label}: strain rate {:e} 1/s at {} °C to strain {}, time scale S = {scale:.4e}{adaptive}{from}",
         spec.strain_rate, spec.temperature_celsius, spec.final_strain
     );
-    let mut csv = CsvSeries::create(&out.join("stress_strain.csv"), &RECORD_COLUMNS)?;
-    let snapshots: Vec<f64> = if settings.vtk_strains.is_empty() {
-        (0..=4).map(|k| k as f64 / 4.0 * spec.final_strain).collect()
-    } else {
-        settings.vtk_strains.clone()
-    };
-    let bar = ProgressBar::new(record_count(spec) as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} records, {elapsed} elapsed, ETA {eta} {msg}")
-            .map_err(|e| e.to_string())?,
-    );
-    let mut write = writer(out, &mut csv, snapshots, &bar);
-    let result = run_rig(spec, laws, rig, &mut write).map_err(test_error)?;
-    drop(write);
-    bar.finish();
-    csv.flush()?;
+}
+
+/// Writes the plots, the summary and the advice of a finished test into
+/// `out` and prints what it found.
+fn write_result(out: &Path, label: &str, advice: Option<&Advice>, result: &CompressionResult) -> Result<(), Error> {
     let curve = [(label, points(&result.records))];
     write_stress_strain_svg(&out.join("stress_strain.svg"), &curve)?;
     write_stress_strain_png(&out.join("stress_strain.png"), &curve)?;
@@ -556,7 +629,7 @@ fn run_into(settings: &Settings, plan: &Plan, rig: Rig, out: &Path, label: &str)
         s.wall_time_s,
         out.display()
     );
-    Ok(result)
+    Ok(())
 }
 
 /// `snow-dem compress`.
@@ -565,8 +638,32 @@ pub fn compress(args: CompressArgs) -> Result<(), Error> {
         Some(path) => Settings::from_file(path).map_err(refused)?,
         None => args.settings,
     };
-    let advise = args.advice.tolerance();
-    compress_into(&settings, &args.out, "compress", advise).map(|_| ())
+    args.checkpoint.check()?;
+    let command = RunCommand {
+        command: "compress".into(),
+        rates: Vec::new(),
+        advise_tolerance: args.advice.tolerance(),
+        checkpoint: args.checkpoint,
+        settings,
+    };
+    compress_into(&command, &args.out, "compress", false).map(|_| ())
+}
+
+/// `snow-dem resume DIR`: goes on with the `compress` or `sweep` run in
+/// DIR from its checkpoints, on `threads` worker threads if given.
+pub fn resume(dir: &Path, threads: Option<usize>) -> Result<(), Error> {
+    let mut command = RunCommand::read(dir)?;
+    if let Some(t) = threads {
+        command.settings.threads = t;
+    }
+    match command.command.as_str() {
+        "compress" => compress_into(&command, dir, "compress", true).map(|_| ()),
+        "sweep" => sweep_run(&command, dir, true),
+        other => Err(refused(format!(
+            "{}: command = {other:?}: valid commands `compress`, `sweep`",
+            dir.join(COMMAND_FILE).display()
+        ))),
+    }
 }
 
 /// One row of the sweep table.
@@ -582,7 +679,6 @@ type LabelledCurve = (String, Vec<(f64, f64)>);
 /// `snow-dem sweep`: one test per strain rate, the comparison plots, the
 /// table of measures and the ductile–brittle transition.
 pub fn sweep(args: SweepArgs) -> Result<(), Error> {
-    use snow_dem::lab::rig::compression::transition;
     if args.rates.is_empty() || args.rates.iter().any(|r| !(r.is_finite() && *r > 0.0)) {
         return Err(refused(format!(
             "--rates = {:?}: give positive, finite strain rates, valid range (0, inf) 1/s",
@@ -595,17 +691,45 @@ pub fn sweep(args: SweepArgs) -> Result<(), Error> {
         Some(path) => Settings::from_file(path).map_err(refused)?,
         None => args.settings.clone(),
     };
-    let (plans, first) = check_sweep(&settings, &rates, args.advice.tolerance())?;
-    std::fs::create_dir_all(&args.out)?;
-    let (curves, rows) = sweep_rates(&plans, first, &args.out);
+    args.checkpoint.check()?;
+    let command = RunCommand {
+        command: "sweep".into(),
+        rates,
+        advise_tolerance: args.advice.tolerance(),
+        checkpoint: args.checkpoint,
+        settings,
+    };
+    sweep_run(&command, &args.out, false)
+}
+
+/// Runs the sweep of `command` into `out`; when `resume`d, each rate from
+/// the checkpoint in its folder if it holds one (all read, and a damaged
+/// one refused, before anything is written).
+fn sweep_run(command: &RunCommand, out: &Path, resume: bool) -> Result<(), Error> {
+    use snow_dem::lab::rig::compression::transition;
+    let rates = &command.rates;
+    let (plans, first) = check_sweep(&command.settings, rates, command.advise_tolerance)?;
+    let mut froms = Vec::with_capacity(plans.len());
+    for &rate in rates {
+        froms.push(if resume {
+            read_checkpoint(&rate_folder(out, rate))?
+        } else {
+            None
+        });
+    }
+    std::fs::create_dir_all(out)?;
+    if !resume {
+        command.write(out)?;
+    }
+    let (curves, rows) = sweep_rates(&plans, first, out, command.checkpoint, froms)?;
     if rows.is_empty() {
         return Err("no rate of the sweep ran to its end".into());
     }
     let labelled: Vec<(&str, Vec<(f64, f64)>)> = curves.iter().map(|(l, p)| (l.as_str(), p.clone())).collect();
-    write_stress_strain_svg(&args.out.join("stress_strain.svg"), &labelled)?;
-    write_stress_strain_png(&args.out.join("stress_strain.png"), &labelled)?;
-    plot_measures(&args.out, &rows)?;
-    write_sweep_table(&args.out.join("sweep.csv"), &rows)?;
+    write_stress_strain_svg(&out.join("stress_strain.svg"), &labelled)?;
+    write_stress_strain_png(&out.join("stress_strain.png"), &labelled)?;
+    plot_measures(out, &rows)?;
+    write_sweep_table(&out.join("sweep.csv"), &rows)?;
     let found = transition(&rows.iter().map(|r| (r.strain_rate, &r.summary)).collect::<Vec<_>>());
     #[derive(serde::Serialize)]
     struct Sweep<'a> {
@@ -613,15 +737,20 @@ pub fn sweep(args: SweepArgs) -> Result<(), Error> {
         runs: &'a [SweepRow],
     }
     std::fs::write(
-        args.out.join("sweep.json"),
+        out.join("sweep.json"),
         serde_json::to_string_pretty(&Sweep {
             transition: found,
             runs: &rows,
         })?,
     )?;
-    report_sweep(&rows, found, &rates);
-    println!("wrote {}", args.out.display());
+    report_sweep(&rows, found, rates);
+    println!("wrote {}", out.display());
     Ok(())
+}
+
+/// The folder of the rate `rate` (1/s) of a sweep into `out`.
+fn rate_folder(out: &Path, rate: f64) -> PathBuf {
+    out.join(format!("rate_{rate:.2e}"))
 }
 
 /// The settings of one rate of a sweep and their plan.
@@ -646,23 +775,36 @@ fn check_sweep(settings: &Settings, rates: &[f64], advise: Option<f64>) -> Resul
 }
 
 /// Runs the test of each rate's settings and plan into a subfolder of
-/// `out`, the first on the rig `first` built for it: the curves and the
-/// rows of the rates that ran to their end (a rate that fails, too fast
-/// for quasi-statics or unstable, is reported and left out; the others go
-/// on).
-fn sweep_rates(plans: &[RatePlan], mut first: Option<Rig>, out: &Path) -> (Vec<LabelledCurve>, Vec<SweepRow>) {
+/// `out`, the first on the rig `first` built for it, each from its start
+/// or from its checkpoint in `froms`, saving checkpoints as `every` says:
+/// the curves and the rows of the rates that ran to their end (a rate that
+/// fails, too fast for quasi-statics or unstable, is reported and left
+/// out; the others go on). Ctrl-C stops the sweep.
+fn sweep_rates(
+    plans: &[RatePlan],
+    mut first: Option<Rig>,
+    out: &Path,
+    every: CheckpointArgs,
+    froms: Vec<Option<CompressionCheckpoint>>,
+) -> Result<(Vec<LabelledCurve>, Vec<SweepRow>), Error> {
     let mut curves = Vec::new();
     let mut rows = Vec::new();
-    for (settings, plan) in plans {
+    for ((settings, plan), from) in plans.iter().zip(froms) {
         let rate = settings.strain_rate;
         let label = format!("{rate:.1e} 1/s");
         let rig = match first.take() {
             Some(rig) => Ok(rig),
             None => plan.prepare(),
         };
-        let dir = out.join(format!("rate_{rate:.2e}"));
-        let result = match rig.and_then(|rig| run_into(settings, plan, rig, &dir, &label)) {
+        let go_on = GoOn { every, from };
+        let result = match rig.and_then(|rig| run_into(settings, plan, rig, &rate_folder(out, rate), &label, go_on)) {
             Ok(r) => r,
+            Err(mut e) if e.is::<Interrupted>() => {
+                if let Some(stop) = e.downcast_mut::<Interrupted>() {
+                    stop.run = out.to_path_buf();
+                }
+                return Err(e);
+            }
             Err(e) => {
                 eprintln!("{label}: left out of the sweep: {e}");
                 continue;
@@ -674,7 +816,7 @@ fn sweep_rates(plans: &[RatePlan], mut first: Option<Rig>, out: &Path) -> (Vec<L
             summary: result.summary,
         });
     }
-    (curves, rows)
+    Ok((curves, rows))
 }
 
 /// The plots of the sweep's measures against log10 ε̇ into `out`: a

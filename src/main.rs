@@ -14,6 +14,7 @@
 //! and writes the energy time series and VTK snapshots.
 
 mod calibrate;
+mod checkpointing;
 mod compress;
 mod dead_load;
 mod study;
@@ -48,6 +49,17 @@ enum Command {
     DeadLoad(dead_load::DeadLoadArgs),
     /// A speed-against-accuracy study: error against wall time, one curve per method.
     Study(study::StudyArgs),
+    /// Go on with the `compress` or `sweep` run in a folder from its checkpoints.
+    Resume(ResumeArgs),
+}
+
+#[derive(Args, Debug)]
+struct ResumeArgs {
+    /// The run's folder (its --out).
+    dir: PathBuf,
+    /// Worker threads (default: the run's; the results do not depend on it).
+    #[arg(long)]
+    threads: Option<usize>,
 }
 
 #[derive(Args, Debug)]
@@ -85,8 +97,15 @@ fn main() {
     let cli = Cli::parse();
     if let Err(e) = run(cli) {
         eprintln!("error: {e}");
-        // refused input exits like a refused flag (clap's 2); a failed run with 1
-        let code = if e.is::<compress::Refused>() { 2 } else { 1 };
+        // refused input exits like a refused flag (clap's 2), Ctrl-C with
+        // 130 (the shell's 128 + SIGINT); a failed run with 1
+        let code = if e.is::<compress::Refused>() {
+            2
+        } else if e.is::<checkpointing::Interrupted>() {
+            130
+        } else {
+            1
+        };
         std::process::exit(code);
     }
 }
@@ -100,6 +119,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
         Command::Calibrate(args) => calibrate::calibrate(args),
         Command::DeadLoad(args) => dead_load::dead_load(args),
         Command::Study(args) => study::study(args),
+        Command::Resume(args) => compress::resume(&args.dir, args.threads),
     }
 }
 

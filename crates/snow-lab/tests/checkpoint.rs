@@ -125,10 +125,7 @@ fn damaged_and_foreign_checkpoints_are_refused() {
         Err(CheckpointError::NotACheckpoint)
     ));
     let foreign = CompressionSpec {
-        sample: SampleSpec {
-            seed: 7,
-            ..spec.sample
-        },
+        sample: SampleSpec { seed: 7, ..spec.sample },
         ..spec.clone()
     };
     let laws = foreign.snow_laws().bundle().expect("the snow laws");
