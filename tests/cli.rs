@@ -234,6 +234,7 @@ fn an_advised_sweep_writes_each_rate_s_advice() {
             settings[1]["value"].as_f64(),
             "{rate}"
         );
+        assert_eq!(summary["time_scale"].as_f64(), settings[2]["value"].as_f64(), "{rate}");
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

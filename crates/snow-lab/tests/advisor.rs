@@ -160,21 +160,82 @@ fn the_advised_step_and_interval_follow_the_error_models() {
         eprint!("{advice}");
         assert!(rel(advice.critical_step_s, critical) < 1e-12);
         assert_eq!(advice.spec.time_step_safety, 0.7);
-        let scaled_step = time_scale_for(&spec) * 0.7 * critical;
+        // the lag at the advised S; the interval may take a third of the
+        // tolerance, or less when the time scale took more of it (the laws
+        // switched off here, sintering and formation, predict no change)
+        let scale = advice.settings[2].value;
+        let scaled_step = scale * 0.7 * critical;
         let lag = |k: u64| LAG_COEFFICIENT * (k - 1) as f64 * scaled_step / advice.relaxation_time_s;
         let k = advice.spec.slow_law_interval;
+        let others = advice.settings[0].predicted_error + advice.settings[2].predicted_error;
+        let raised = scale > time_scale_for(&spec);
+        let share = if raised {
+            (DEFAULT_TOLERANCE / 3.0).min(DEFAULT_TOLERANCE - others)
+        } else {
+            DEFAULT_TOLERANCE / 3.0
+        };
         assert!(k.is_power_of_two() && k <= MAX_SLOW_INTERVAL);
-        assert!(lag(k) <= DEFAULT_TOLERANCE / 3.0, "{rate:e}: k = {k}");
-        assert!(
-            k == MAX_SLOW_INTERVAL || lag(2 * k) > DEFAULT_TOLERANCE / 3.0,
-            "{rate:e}: k = {k}"
-        );
+        assert!(lag(k) <= share, "{rate:e}: k = {k}");
+        assert!(k == MAX_SLOW_INTERVAL || lag(2 * k) > share, "{rate:e}: k = {k}");
+        assert!(rel(advice.settings[1].predicted_error, lag(k)) < 1e-9 || k == 1);
         let rig = build(&spec, time_scale_for(&spec)).expect("builds");
         let taken = rig.sim.dt() / spec.time_step_safety;
         assert!(rel(critical, taken) < 0.15, "estimate {critical:e} s vs {taken:e} s");
     }
     let tight = advise(&reduced(4e-2), 0.003).expect("valid");
     assert_eq!(tight.spec.time_step_safety, 0.35, "{tight}");
+}
+
+/// The time scale follows the `time-scale` study's error model: the
+/// model returns the study's measured errors at its points (S = 8: 0.235 %,
+/// S = 16: 2.08 %, each S as I = S ε̇ d √(ρ_p/p_ref) at 4e-2 1/s, d = 1 mm,
+/// 917 kg/m³, 1 kPa) and between them the log-log line; an automatic S is
+/// raised to the largest whose predicted error fits what the step and
+/// interval left of the tolerance (the rig's S = 0.5 I_limit / I(1) is
+/// 13.05 at 4e-2 1/s and predicted at 1.10 %), never lowered (at 4.6e-5
+/// 1/s, whose slow-law lag takes more of the tolerance, it stays); a fixed
+/// S is kept.
+#[test]
+fn the_advised_time_scale_follows_its_error_model() {
+    use snow_lab::advisor::time_scale_error;
+    use snow_lab::rig::compression::{time_scale_for, TimeScale};
+    let per_s = 4e-2 * 1e-3 * (917.0_f64 / 1e3).sqrt();
+    assert!(rel(time_scale_error(8.0 * per_s), 2.3466e-3) < 2e-3);
+    assert!(rel(time_scale_error(16.0 * per_s), 2.0810e-2) < 2e-3);
+    let slope = (2.0810e-2_f64 / 2.3466e-3).ln() / 2.0_f64.ln();
+    let rig = 0.5e-3 / per_s;
+    let own = 2.3466e-3 * (rig / 8.0).powf(slope);
+    assert!(
+        rel(time_scale_error(rig * per_s), own) < 2e-3,
+        "{}",
+        time_scale_error(rig * per_s)
+    );
+    for rate in [4e-2, 4.6e-5] {
+        let spec = reduced(rate);
+        let advice = advise(&spec, DEFAULT_TOLERANCE).expect("valid");
+        let setting = &advice.settings[2];
+        let rig = time_scale_for(&spec);
+        assert!(setting.value >= rig, "{rate:e}: {}", setting.value);
+        assert_eq!(advice.spec.time_scale, TimeScale::Fixed(setting.value));
+        // at 4e-2 1/s the step and interval leave 1.54 % and the rig's S
+        // is predicted at 1.10 %: there is room to raise it
+        assert_eq!(setting.value > rig, rate > 1e-3, "{rate:e}: {advice}");
+        let spent: f64 = advice.settings.iter().map(|s| s.predicted_error).sum();
+        if setting.value > rig {
+            assert!(spent <= DEFAULT_TOLERANCE * (1.0 + 1e-9), "{rate:e}: {spent}");
+            let step_and_lag = advice.settings[0].predicted_error + advice.settings[1].predicted_error;
+            assert!(
+                setting.predicted_error >= DEFAULT_TOLERANCE - step_and_lag - 1e-3,
+                "{rate:e}"
+            );
+        }
+    }
+    let fixed = CompressionSpec {
+        time_scale: TimeScale::Fixed(5.0),
+        ..reduced(4e-2)
+    };
+    let advice = advise(&fixed, DEFAULT_TOLERANCE).expect("valid");
+    assert_eq!(advice.spec.time_scale, TimeScale::Fixed(5.0));
 }
 
 /// A binary collision: the advised step is the largest fraction f with

@@ -18,7 +18,8 @@
 //!
 //! The tolerance is shared in three equal parts: the laws switched off
 //! (their predicted effects summed), the time step and the slow-law
-//! interval. Then it picks the numerics:
+//! interval; what their predicted errors leave goes to the time scale.
+//! Then it picks the numerics:
 //!
 //! - **time step**: the largest fraction of the critical step whose error
 //!   the `compression-step` study measured at or below its share
@@ -31,9 +32,13 @@
 //!   `slow-laws` study; with only sintering or formation left,
 //!   (k − 1) S Δt over the formation time. The largest power of two up to
 //!   [`MAX_SLOW_INTERVAL`] within the share.
-//! - **time scale** S: the rig's, the largest that keeps the inertial
-//!   number at half its limit at the reference stress (the `time-scale`
-//!   study measures its error); reported with the inertial number.
+//! - **time scale** S: with an automatic S, the largest whose predicted
+//!   error against S = 1 ([`TIME_SCALE_ERRORS`], the `time-scale` study,
+//!   as a function of the inertial number at the reference stress) is
+//!   within what the laws, the step and the interval left of the
+//!   tolerance, and whose inertial number stays within the limit; never
+//!   below the rig's S (the largest keeping I at half its limit), whose
+//!   own predicted error the advice reports beside it.
 //!
 //! What it switched off and set, and why, is in [`Advice::decisions`] and
 //! [`Advice::settings`]; `snow-dem compress --advise` applies it and
@@ -54,7 +59,9 @@ mod collision;
 mod numerics;
 
 pub use collision::{advise_collision, CollisionAdvice, CollisionScene, RESTITUTION_STEP_COEFFICIENT};
-pub use numerics::{LAG_COEFFICIENT, MAX_PACKING_SAFETY, MAX_SLOW_INTERVAL, PACKING_STEP_ERRORS};
+pub use numerics::{
+    time_scale_error, LAG_COEFFICIENT, MAX_PACKING_SAFETY, MAX_SLOW_INTERVAL, PACKING_STEP_ERRORS, TIME_SCALE_ERRORS,
+};
 
 /// The tolerance of `snow-dem compress --advise` unless given: 2 % of the
 /// key result.
@@ -144,7 +151,7 @@ impl std::fmt::Display for Advice {
             )?;
         }
         for s in &self.settings {
-            writeln!(f, "  sets {} = {}: {}", s.name, s.value, s.why)?;
+            writeln!(f, "  sets {} = {}: {}", s.name, format_setting(s.value), s.why)?;
         }
         Ok(())
     }
@@ -192,7 +199,19 @@ pub fn advise(spec: &CompressionSpec, tolerance: f64) -> Result<Advice, ParamErr
         formation_time_s: (advised.formation_time > 0.0).then_some(advised.formation_time),
         sintering: (advised.sintering != Sintering::None).then_some((2.0 * growth, duration)),
     };
-    let interval = numerics::interval_setting(&mut advised, share, &lag);
+    let mut interval = numerics::interval_setting(&mut advised, share, &lag);
+    let left = tolerance - used - step.predicted_error - interval.predicted_error;
+    let time_scale = numerics::time_scale_setting(&mut advised, left);
+    if time_scale.value > scale {
+        // the slow laws lag more at the larger S: the interval again, within
+        // what the time scale left
+        let lag = numerics::Lag {
+            scaled_step_s: lag.scaled_step_s * time_scale.value / scale,
+            ..lag
+        };
+        let rest = tolerance - used - step.predicted_error - time_scale.predicted_error;
+        interval = numerics::interval_setting(&mut advised, rest.min(share), &lag);
+    }
     Ok(Advice {
         tolerance,
         duration_s: duration,
@@ -204,9 +223,20 @@ pub fn advise(spec: &CompressionSpec, tolerance: f64) -> Result<Advice, ParamErr
         inertial_number: inertial_number_at(spec, scale, spec.strain_rate, spec.reference_stress),
         decisions,
         critical_step_s: critical,
-        settings: vec![step, interval],
+        settings: vec![step, interval, time_scale],
         spec: advised,
     })
+}
+
+/// A setting's value as written: exact when short (0.7, 128), to five
+/// digits otherwise (a time scale).
+fn format_setting(value: f64) -> String {
+    let short = format!("{value}");
+    if short.len() <= 6 {
+        short
+    } else {
+        format!("{value:.4e}")
+    }
 }
 
 pub(crate) fn percent(x: f64) -> String {

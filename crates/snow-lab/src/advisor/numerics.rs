@@ -1,7 +1,7 @@
 //! The advisor's numerics: the time step and the slow-law interval of a
 //! compression test, from the error models of the studies.
 
-use crate::rig::compression::{CompressionSpec, TIME_STEP_SAFETY};
+use crate::rig::compression::{inertial_number_at, time_scale_for, CompressionSpec, TimeScale, TIME_STEP_SAFETY};
 use snow_core::Material;
 
 use super::{percent, Setting};
@@ -31,6 +31,97 @@ pub const LAG_COEFFICIENT: f64 = 0.07;
 
 /// Largest slow-law interval the advisor sets, steps.
 pub const MAX_SLOW_INTERVAL: u64 = 256;
+
+/// Error of the stress–strain curve up to its peak against the time
+/// scale, against a run at S = 1: the `time-scale` study (reduced grown
+/// sample, 4e-2 1/s, to 0.3 %; docs/accuracy.md) at S = 2, 4, 8, 16, 32
+/// and 64, each S given as its inertial number at the reference stress,
+/// I = S ε̇ d √(ρ_p/p_ref) with ε̇ = 4e-2 1/s, d = 1 mm, ρ_p = 917 kg/m³ and
+/// p_ref = 1 kPa, so that the table carries over to other rates and grain
+/// sizes. The brittle test is where inertia matters most: a bound for a
+/// ductile one.
+pub const TIME_SCALE_ERRORS: [(f64, f64); 6] = [
+    (7.661e-5, 1.424e-4),
+    (1.532e-4, 8.793e-4),
+    (3.064e-4, 2.347e-3),
+    (6.129e-4, 2.081e-2),
+    (1.226e-3, 3.074e-2),
+    (2.452e-3, 5.536e-2),
+];
+
+/// The time-scaling error at inertial number `i` (at the reference
+/// stress): [`TIME_SCALE_ERRORS`] interpolated log-log, extended below its
+/// first point along its first segment; infinite past its last point.
+pub fn time_scale_error(i: f64) -> f64 {
+    let t = &TIME_SCALE_ERRORS;
+    let k = t.iter().position(|&(x, _)| x >= i);
+    let ((x0, e0), (x1, e1)) = match k {
+        Some(0) => (t[0], t[1]),
+        Some(k) => (t[k - 1], t[k]),
+        None => return f64::INFINITY,
+    };
+    let slope = (e1 / e0).ln() / (x1 / x0).ln();
+    e0 * (i / x0).powf(slope)
+}
+
+/// The inertial number at which [`time_scale_error`] reaches `error`
+/// (the table's last point at most).
+fn inertia_for_error(error: f64) -> f64 {
+    let t = &TIME_SCALE_ERRORS;
+    match t.iter().position(|&(_, e)| e >= error) {
+        Some(k) => {
+            let ((x0, e0), (x1, e1)) = if k == 0 { (t[0], t[1]) } else { (t[k - 1], t[k]) };
+            let slope = (e1 / e0).ln() / (x1 / x0).ln();
+            x0 * (error / e0).powf(1.0 / slope)
+        }
+        None => t[t.len() - 1].0,
+    }
+}
+
+/// The time scale: with an automatic S, the largest S whose predicted
+/// time-scaling error (against S = 1, [`time_scale_error`] at its inertial
+/// number at the reference stress) is within `left`, the tolerance the
+/// laws, the step and the interval left, and whose inertial number at the
+/// reference stress stays within the limit; never below the rig's own S
+/// (whose predicted error the full model carries too, and the advice
+/// reports). A fixed or adaptive S is the user's and is kept.
+pub(crate) fn time_scale_setting(spec: &mut CompressionSpec, left: f64) -> Setting {
+    let rig = time_scale_for(spec);
+    let given = spec.clone();
+    let inertia = |s: f64| inertial_number_at(&given, s, given.strain_rate, given.reference_stress);
+    let own = time_scale_error(inertia(rig));
+    let (value, why) = if spec.time_scale != TimeScale::Auto {
+        (rig, "the time scale given is kept".to_string())
+    } else {
+        let target = inertia_for_error(left).min(spec.inertial_limit);
+        let best = (rig * target / inertia(rig)).max(rig);
+        spec.time_scale = TimeScale::Fixed(best);
+        let chosen = if best > rig {
+            format!(
+                "raised to the largest S within the {} of the tolerance left",
+                percent(left)
+            )
+        } else {
+            format!(
+                "kept: no larger S is within the {} of the tolerance left",
+                percent(left)
+            )
+        };
+        (best, chosen)
+    };
+    let error = time_scale_error(inertia(value));
+    Setting {
+        name: "time scale S",
+        value,
+        predicted_error: error,
+        why: format!(
+            "{why}; the time-scale study predicts {} against S = 1 at I = {:.2e} (the rig's S = {rig:.4e}: {})",
+            percent(error),
+            inertia(value),
+            percent(own)
+        ),
+    }
+}
 
 /// Estimate of the rig's critical step for `spec`: √(m/k) of a grain of
 /// the sample's radius on a bond of its neck ratio spanning the centre
