@@ -10,7 +10,8 @@
 //! - the default sample (grown, 2,000 grains, calibrated necks) to 0.3 %
 //!   strain at 4e-2 1/s (fast, brittle) and at 4.6e-5 1/s (slow,
 //!   ductile): the full default laws at the rig's default step and every
-//!   slow law at every step, against the advised laws, step and interval;
+//!   slow law at every step, against the advised laws, step, interval and
+//!   time scale;
 //!   the key result is the peak stress;
 //! - the binary collision of the `collision-step` study with the snow
 //!   laws' friction at the default 0.2 of the critical step, against the

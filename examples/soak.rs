@@ -23,11 +23,15 @@ use std::time::Instant;
 use snow_dem::lab::checkpoint;
 use snow_dem::lab::laws::CALIBRATED_NECK_STRENGTH;
 use snow_dem::lab::rig::compression::{
-    prepare, run_resumable, CompressionCheckpoint, CompressionError, CompressionRecord, CompressionSpec, OnInertia,
+    prepare, run_resumable, CompressionCheckpoint, CompressionError, CompressionRecord, CompressionSpec, ObserverError,
+    OnInertia, Resumable,
 };
 use snow_dem::lab::sample::{Generator, SampleSpec};
 
 type Error = Box<dyn std::error::Error>;
+
+/// The `save` callback of [`run_resumable`].
+type Save<'a> = dyn FnMut(&Resumable<'_>) -> Result<(), ObserverError> + 'a;
 
 /// The end of the soak, returned by the `save` callback to stop the test.
 #[derive(Debug)]
@@ -98,9 +102,7 @@ fn bits(records: &[CompressionRecord]) -> Vec<u64> {
 fn soak(
     spec: &CompressionSpec,
     from: Option<CompressionCheckpoint>,
-    save: &mut dyn FnMut(
-        &snow_dem::lab::rig::compression::Resumable<'_>,
-    ) -> Result<(), Box<dyn std::error::Error + Send + Sync>>,
+    save: &mut Save<'_>,
 ) -> Result<Vec<CompressionRecord>, Error> {
     let laws = spec.snow_laws().bundle()?;
     let rig = prepare(spec, &laws)?;
@@ -136,37 +138,36 @@ fn main() -> Result<(), Error> {
     let mut tail: Option<usize> = None;
     let mut saves = 0;
     println!("checkpoint  wall_s  records  steps  rss_mib  peak_rss_mib  file_mib  write_read_ms");
-    let mut save =
-        |now: &snow_dem::lab::rig::compression::Resumable<'_>| -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
-            if let Some(left) = tail.as_mut() {
-                *left -= 1;
-                return if *left == 0 { Err(Box::new(Stop)) } else { Ok(()) };
-            }
-            if last.elapsed().as_secs_f64() < every {
-                return Ok(());
-            }
-            let t = Instant::now();
-            checkpoint::write(&path, &now.checkpoint())?;
-            let back: CompressionCheckpoint = checkpoint::read(&path)?;
-            if bits(back.records()) != bits(now.records()) || back.step_count() != now.step_count() {
-                return Err("a checkpoint read back differs from the test".into());
-            }
-            let (rss, peak) = memory_mib();
-            saves += 1;
-            let size = std::fs::metadata(&path)?.len() as f64 / f64::from(1u32 << 20);
-            println!(
-                "{saves:10}  {:6.0}  {:7}  {:5}  {rss:7.1}  {peak:12.1}  {size:8.1}  {:13.0}",
-                started.elapsed().as_secs_f64(),
-                now.records().len(),
-                now.step_count(),
-                t.elapsed().as_secs_f64() * 1e3
-            );
-            last = Instant::now();
-            if started.elapsed().as_secs_f64() >= minutes * 60.0 {
-                tail = Some(3);
-            }
-            Ok(())
-        };
+    let mut save = |now: &Resumable<'_>| -> Result<(), ObserverError> {
+        if let Some(left) = tail.as_mut() {
+            *left -= 1;
+            return if *left == 0 { Err(Box::new(Stop)) } else { Ok(()) };
+        }
+        if last.elapsed().as_secs_f64() < every {
+            return Ok(());
+        }
+        let t = Instant::now();
+        checkpoint::write(&path, &now.checkpoint())?;
+        let back: CompressionCheckpoint = checkpoint::read(&path)?;
+        if bits(back.records()) != bits(now.records()) || back.step_count() != now.step_count() {
+            return Err("a checkpoint read back differs from the test".into());
+        }
+        let (rss, peak) = memory_mib();
+        saves += 1;
+        let size = std::fs::metadata(&path)?.len() as f64 / f64::from(1u32 << 20);
+        println!(
+            "{saves:10}  {:6.0}  {:7}  {:5}  {rss:7.1}  {peak:12.1}  {size:8.1}  {:13.0}",
+            started.elapsed().as_secs_f64(),
+            now.records().len(),
+            now.step_count(),
+            t.elapsed().as_secs_f64() * 1e3
+        );
+        last = Instant::now();
+        if started.elapsed().as_secs_f64() >= minutes * 60.0 {
+            tail = Some(3);
+        }
+        Ok(())
+    };
     let first = soak(&spec, None, &mut save)?;
     let after: Vec<CompressionRecord> = first[first.len().saturating_sub(3)..].to_vec();
     let mut left = 3;

@@ -238,13 +238,16 @@ fn the_advised_time_scale_follows_its_error_model() {
     assert_eq!(advice.spec.time_scale, TimeScale::Fixed(5.0));
 }
 
-/// A binary collision: the advised step is the largest fraction f with
-/// 0.27 f³ within the tolerance (f = (0.02/0.27)^(1/3) = 0.420 at 2 %), a
-/// spin of v/r carries 2/7 of the energy (I ω² against m v², I = 2/5 m r²),
-/// friction is kept only for a spin across the line of centres, and the
-/// restitution of the advised model (frictionless, at the advised step)
-/// stays within the tolerance of the full model's (the snow laws'
-/// friction, at the default 0.2 of the critical step).
+/// A binary collision: the advised step is the largest fraction f of the
+/// scan whose enveloped restitution error is within the tolerance (0.33 at
+/// 2 %, 0.53 at 4 %); the collision itself, against Walton–Braun's closed
+/// form e = √(K₁/K₂) = 0.5, stays within 2 % at every fraction of the scan
+/// up to 0.33 and leaves it at 0.34, so the envelope is the simulation's;
+/// a spin of v/r carries 2/7 of the energy (I ω² against m v²,
+/// I = 2/5 m r²); friction is kept only for a spin across the line of
+/// centres; and the restitution of the advised model (frictionless, at the
+/// advised step) stays within the tolerance of the full model's (the snow
+/// laws' friction, at the default 0.2 of the critical step).
 #[test]
 fn the_advised_collision_keeps_its_restitution_within_the_tolerance() {
     use snow_integrate::VelocityVerlet;
@@ -259,7 +262,24 @@ fn the_advised_collision_keeps_its_restitution_within_the_tolerance() {
     };
     let advice = advise_collision(&scene, DEFAULT_TOLERANCE).expect("valid");
     assert!(!advice.friction);
-    assert!(rel(advice.time_step_safety, (0.02f64 / 0.27).cbrt()) < 1e-12);
+    assert!(
+        rel(advice.time_step_safety, 0.33) < 1e-12,
+        "{}",
+        advice.time_step_safety
+    );
+    let wider = advise_collision(&scene, 0.04).expect("valid");
+    assert!(rel(wider.time_step_safety, 0.53) < 1e-12, "{}", wider.time_step_safety);
+    let laws = SnowLaws::default();
+    let e = laws.contact_restitution;
+    let error_at = |f: f64| {
+        let mut sim = collision_scene(Box::new(VelocityVerlet::new()), f, &laws, false).expect("builds");
+        rel(run_collision(&mut sim).restitution, e)
+    };
+    for k in 15..=33 {
+        let f = k as f64 / 100.0;
+        assert!(error_at(f) < DEFAULT_TOLERANCE, "{f}: {}", error_at(f));
+    }
+    assert!(error_at(0.34) > DEFAULT_TOLERANCE, "{}", error_at(0.34));
     assert_eq!(advice.rotational_energy_share, 0.0);
     let spinning = CollisionScene {
         angular_velocity_rad_s: 0.1 / 0.5e-3,
@@ -274,7 +294,6 @@ fn the_advised_collision_keeps_its_restitution_within_the_tolerance() {
         ..spinning
     };
     assert!(advise_collision(&across, DEFAULT_TOLERANCE).expect("valid").friction);
-    let laws = SnowLaws::default();
     let full = run_collision(&mut collision_scene(Box::new(VelocityVerlet::new()), 0.2, &laws, true).expect("builds"));
     let scene_of = collision_scene(Box::new(VelocityVerlet::new()), advice.time_step_safety, &laws, false);
     let advised = run_collision(&mut scene_of.expect("builds"));

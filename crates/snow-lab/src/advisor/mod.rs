@@ -43,7 +43,8 @@
 //! What it switched off and set, and why, is in [`Advice::decisions`] and
 //! [`Advice::settings`]; `snow-dem compress --advise` applies it and
 //! writes `advice.json` beside the summary. [`advise_collision`] advises
-//! the time step of a binary collision from the `collision-step` study.
+//! the time step of a binary collision from the `collision-step` study's
+//! envelope of the restitution error.
 //! The advisor predicts; docs/accuracy.md reports what it saves and what
 //! it costs in accuracy on measured runs.
 
@@ -58,7 +59,9 @@ use crate::rig::compression::{inertial_number_at, time_scale_for, CompressionSpe
 mod collision;
 mod numerics;
 
-pub use collision::{advise_collision, CollisionAdvice, CollisionScene, RESTITUTION_STEP_COEFFICIENT};
+pub use collision::{
+    advise_collision, CollisionAdvice, CollisionScene, RESTITUTION_STEP_ENVELOPE, RESTITUTION_STEP_SCAN,
+};
 pub use numerics::{
     time_scale_error, LAG_COEFFICIENT, MAX_PACKING_SAFETY, MAX_SLOW_INTERVAL, PACKING_STEP_ERRORS, TIME_SCALE_ERRORS,
 };

@@ -34,12 +34,19 @@ pub struct Collision {
     pub duration_s: f64,
 }
 
-/// The study: time step from the critical step down to a hundredth of it.
+/// The study: time step from the critical step down to a hundredth of it,
+/// every 0.01 from 0.15 on (the error jumps between neighbouring steps as
+/// the contact's ends move between steps; the advisor takes its envelope).
 pub fn binary_collision(size: StudySize) -> Result<StudyTable, StudyError> {
-    let fractions: &[f64] = match size {
-        StudySize::Full => &[1.0, 0.5, 0.2, 0.1, 0.05, 0.02, 0.01],
-        StudySize::Reduced => &[0.2, 0.05],
+    let scan: Vec<f64> = match size {
+        StudySize::Full => (15..=100)
+            .rev()
+            .map(|k| k as f64 / 100.0)
+            .chain([0.1, 0.05, 0.02, 0.01])
+            .collect(),
+        StudySize::Reduced => vec![0.2, 0.05],
     };
+    let fractions = &scan[..];
     let laws = SnowLaws::default();
     let (k1, e) = (laws.contact_stiffness, laws.contact_restitution);
     let m_eff = 0.5 * Material::ICE.density * 4.0 / 3.0 * PI * RADIUS_M.powi(3);
