@@ -16,8 +16,8 @@
 //! - the binary collision of the `collision-step` study with the snow
 //!   laws' friction at the default 0.2 of the critical step, against the
 //!   advised model (no friction in a head-on collision without spin) and
-//!   step, each timed over repeated collisions; the key result is the
-//!   restitution.
+//!   step, each timed over repeated collisions, at the default tolerance
+//!   and at 4 %; the key result is the restitution.
 //!
 //! It prints per scene what was switched off and set, both results, both
 //! wall times and their ratio. docs/accuracy.md quotes it.
@@ -59,20 +59,22 @@ fn main() -> Result<(), Error> {
             a.wall_time_s / b.wall_time_s
         );
     }
-    collision()
+    collision(DEFAULT_TOLERANCE)?;
+    collision(0.04)
 }
 
-/// The binary collision, full and advised, each timed over 20,000
-/// collisions (the runs, not the building and dropping of their scenes).
-fn collision() -> Result<(), Error> {
+/// The binary collision, full and advised at `tolerance`, each timed over
+/// 20,000 collisions (the runs, not the building and dropping of their
+/// scenes).
+fn collision(tolerance: f64) -> Result<(), Error> {
     let scene = CollisionScene {
         radius_m: 0.5e-3,
         approach_speed_m_s: 0.1,
         angular_velocity_rad_s: 0.0,
         spin_across: false,
     };
-    let advice = advise_collision(&scene, DEFAULT_TOLERANCE)?;
-    println!("collision: {}", advice.why);
+    let advice = advise_collision(&scene, tolerance)?;
+    println!("collision at {}: {}", tolerance, advice.why);
     let laws = SnowLaws::default();
     let timed = |fraction: f64, friction: bool| -> Result<(f64, f64), Error> {
         let mut wall = 0.0;
