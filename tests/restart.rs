@@ -109,6 +109,23 @@ fn random_delay() -> Duration {
     Duration::from_millis(u64::from(nanos % 400))
 }
 
+/// `snow-dem` started with `args` (standard error kept), once `file`
+/// exists (two minutes at most) and a random delay more.
+fn started_until(args: &[&str], file: &Path) -> std::process::Child {
+    let child = snow_dem()
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the binary runs");
+    let started = Instant::now();
+    while !file.exists() && started.elapsed() < Duration::from_secs(120) {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    std::thread::sleep(random_delay());
+    child
+}
+
 /// A compression killed with SIGKILL at a random step after its first
 /// checkpoint, then resumed, writes the series, plots, snapshots and
 /// summary of the run never stopped, bit for bit.
@@ -123,17 +140,10 @@ fn a_killed_compression_resumes_bitwise() {
     assert_eq!(code, 0, "{message}");
 
     let killed_out = out(&killed);
-    let mut child = snow_dem()
-        .args([&args[..], &["--out", &killed_out]].concat())
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("the binary runs");
-    let started = Instant::now();
-    while !killed.join("checkpoint.bin").exists() && started.elapsed() < Duration::from_secs(120) {
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    std::thread::sleep(random_delay());
+    let mut child = started_until(
+        &[&args[..], &["--out", &killed_out]].concat(),
+        &killed.join("checkpoint.bin"),
+    );
     // SIGKILL: no handler runs
     child.kill().expect("killed");
     let status = child.wait().expect("reaped");
@@ -162,18 +172,8 @@ fn an_interrupted_sweep_resumes_bitwise() {
     assert_eq!(code, 0, "{message}");
 
     let stopped_out = out(&stopped);
-    let child = snow_dem()
-        .args([&args[..], &["--out", &stopped_out]].concat())
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("the binary runs");
-    let started = Instant::now();
     let first = stopped.join("rate_4.60e-5").join("stress_strain.csv");
-    while !first.exists() && started.elapsed() < Duration::from_secs(120) {
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    std::thread::sleep(random_delay());
+    let child = started_until(&[&args[..], &["--out", &stopped_out]].concat(), &first);
     let signalled = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
