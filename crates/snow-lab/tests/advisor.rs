@@ -82,6 +82,11 @@ fn each_law_is_switched_off_exactly_below_its_threshold() {
     let advice = advise(&fast, DEFAULT_TOLERANCE).expect("valid");
     let off: Vec<&str> = advice.switched_off().map(|d| d.law).collect();
     assert_eq!(off, ["sintering", "bond formation"], "{advice}");
+    // a bonded sample keeps its rotation: the bonds' moments turn the grains
+    assert!(
+        advice.decisions.iter().any(|d| d.law == "rotation" && d.kept),
+        "{advice}"
+    );
     assert_eq!(advice.spec.formation_time, 0.0);
     assert_eq!(advice.spec.sintering, Sintering::None);
     assert!(advice.spec.creep);

@@ -15,6 +15,9 @@
 //!   ratio): a neck's stiffness and strength go as its radius squared.
 //! - **bond formation**: a test shorter than the formation time forms no
 //!   bond at all, so the rule is switched off exactly.
+//! - **rotation** is kept: the bonds' bending and twisting moments turn
+//!   the grains whatever rotation's share of the kinetic energy, which the
+//!   run measures.
 //!
 //! The tolerance is shared in three equal parts: the laws switched off
 //! (their predicted effects summed), the time step and the slow-law
@@ -73,7 +76,8 @@ pub const DEFAULT_TOLERANCE: f64 = 0.02;
 /// One law kept or switched off, and why.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Decision {
-    /// The law: `"creep"`, `"sintering"` or `"bond formation"`.
+    /// The law: `"creep"`, `"sintering"`, `"bond formation"` or
+    /// `"rotation"`.
     pub law: &'static str,
     /// Whether the advised model keeps it.
     pub kept: bool,
@@ -193,6 +197,7 @@ pub fn advise(spec: &CompressionSpec, tolerance: f64) -> Result<Advice, ParamErr
     decisions.push(creep_decision(&mut advised, share, &mut used, relaxation, tau));
     decisions.push(sintering_decision(&mut advised, share, &mut used, growth));
     decisions.push(formation_decision(&mut advised, duration));
+    decisions.push(rotation_decision());
     let scale = time_scale_for(spec);
     let critical = numerics::critical_step(spec, laws.bond_youngs_modulus);
     let step = numerics::step_setting(&mut advised, share);
@@ -305,6 +310,19 @@ fn formation_decision(spec: &mut CompressionSpec, duration: f64) -> Decision {
     } else {
         kept("bond formation", lasts)
     }
+}
+
+/// Rotation is kept in a bonded sample, whatever its share of the kinetic
+/// energy: a bond carries bending and twisting moments, and they turn its
+/// grains. The share is not known before the sample breaks; the run
+/// measures it.
+fn rotation_decision() -> Decision {
+    kept(
+        "rotation",
+        "bonds carry bending and twisting moments, which turn the grains, whatever rotation's share of the kinetic \
+         energy (measured in the run: the summary's rotational_energy_share)"
+            .into(),
+    )
 }
 
 fn off(law: &'static str, why: String) -> Decision {
