@@ -24,7 +24,7 @@
 //! and renames it over the target: a reader sees the old checkpoint or the
 //! new one, whole, never a part, whenever the writer is killed.
 
-use std::io::Write;
+use std::io::{Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
 use bincode::Options;
@@ -93,21 +93,48 @@ fn options(limit: u64) -> impl Options {
     bincode::DefaultOptions::new().with_limit(limit)
 }
 
+/// The header up to the payload's length: magic, format version and the
+/// writer's version.
+fn header() -> Vec<u8> {
+    let version = WRITER_VERSION.as_bytes();
+    let mut out = Vec::with_capacity(14 + version.len());
+    out.extend_from_slice(&MAGIC);
+    out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    out.extend_from_slice(&(version.len() as u16).to_le_bytes());
+    out.extend_from_slice(version);
+    out
+}
+
 /// `value` as the bytes of a checkpoint file.
 pub fn encode<T: Serialize>(value: &T) -> Result<Vec<u8>, CheckpointError> {
     let payload = options(u64::MAX)
         .serialize(value)
         .map_err(|e| CheckpointError::Payload(e.to_string()))?;
-    let version = WRITER_VERSION.as_bytes();
-    let mut out = Vec::with_capacity(payload.len() + 32 + version.len());
-    out.extend_from_slice(&MAGIC);
-    out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
-    out.extend_from_slice(&(version.len() as u16).to_le_bytes());
-    out.extend_from_slice(version);
+    let mut out = header();
     out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
     out.extend_from_slice(&crc32fast::hash(&payload).to_le_bytes());
     out.extend_from_slice(&payload);
     Ok(out)
+}
+
+/// A writer that passes bytes on, counting them and their CRC-32.
+struct Sealing<W> {
+    inner: W,
+    crc: crc32fast::Hasher,
+    length: u64,
+}
+
+impl<W: Write> Write for Sealing<W> {
+    fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+        let n = self.inner.write(bytes)?;
+        self.crc.update(&bytes[..n]);
+        self.length += n as u64;
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()
+    }
 }
 
 /// Takes `n` bytes off the front of `rest`, or says the file is shorter
@@ -164,9 +191,10 @@ pub fn decode<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, CheckpointError> {
 }
 
 /// Writes `value` to `path` atomically: into a temporary file beside it,
-/// flushed to disk, then renamed over it.
+/// flushed to disk, then renamed over it. The payload is streamed to the
+/// file (its length and checksum filled in after it), so writing holds no
+/// second copy of it in memory.
 pub fn write<T: Serialize>(path: &Path, value: &T) -> Result<(), CheckpointError> {
-    let bytes = encode(value)?;
     let io = |source| CheckpointError::Io {
         path: path.to_path_buf(),
         source,
@@ -174,8 +202,23 @@ pub fn write<T: Serialize>(path: &Path, value: &T) -> Result<(), CheckpointError
     let mut name = path.file_name().unwrap_or_default().to_os_string();
     name.push(".partial");
     let partial = path.with_file_name(name);
-    let mut file = std::fs::File::create(&partial).map_err(io)?;
-    file.write_all(&bytes).map_err(io)?;
+    let head = header();
+    let mut file = std::io::BufWriter::new(std::fs::File::create(&partial).map_err(io)?);
+    file.write_all(&head).map_err(io)?;
+    file.write_all(&[0; 12]).map_err(io)?;
+    let mut sealing = Sealing {
+        inner: file,
+        crc: crc32fast::Hasher::new(),
+        length: 0,
+    };
+    options(u64::MAX)
+        .serialize_into(&mut sealing, value)
+        .map_err(|e| CheckpointError::Payload(e.to_string()))?;
+    let (length, crc) = (sealing.length, sealing.crc.finalize());
+    let mut file = sealing.inner.into_inner().map_err(|e| io(e.into_error()))?;
+    file.seek(SeekFrom::Start(head.len() as u64)).map_err(io)?;
+    file.write_all(&length.to_le_bytes()).map_err(io)?;
+    file.write_all(&crc.to_le_bytes()).map_err(io)?;
     file.sync_all().map_err(io)?;
     drop(file);
     std::fs::rename(&partial, path).map_err(io)

@@ -239,3 +239,19 @@ fn the_checksum_is_crc32() {
     let stored = u32::from_le_bytes([good[start - 4], good[start - 3], good[start - 2], good[start - 1]]);
     assert_eq!(stored, crc32fast_hash(&good[start..]));
 }
+
+/// A checkpoint written to a file (streamed, its length and checksum
+/// filled in after the payload) holds the bytes `encode` makes, and reads
+/// back.
+#[test]
+fn a_written_checkpoint_is_the_encoded_one() {
+    let good = finished_checkpoint();
+    let checkpoint: CompressionCheckpoint = decode(good).expect("reads");
+    let path = std::env::temp_dir().join(format!("snow-lab-checkpoint-{}.bin", std::process::id()));
+    snow_lab::checkpoint::write(&path, &checkpoint).expect("written");
+    let bytes = std::fs::read(&path).expect("readable");
+    assert!(&bytes == good, "{} bytes written, {} encoded", bytes.len(), good.len());
+    let back: CompressionCheckpoint = snow_lab::checkpoint::read(&path).expect("reads back");
+    assert_eq!(back.records().len(), checkpoint.records().len());
+    let _ = std::fs::remove_file(&path);
+}
