@@ -447,7 +447,7 @@ fn writer<'a>(
     move |rig, r| {
         let sim = &rig.sim;
         csv.row(&r.values()).map_err(|e| format!("stress_strain.csv: {e}"))?;
-        while next < snapshots.len() && r.strain >= snapshots[next] - 1e-12 {
+        while next < snapshots.len() && reached(r.strain, snapshots[next]) {
             let grains = out.join(format!("vtk/grains_{next:03}.vtk"));
             write_vtk(sim, &grains).map_err(|e| format!("{}: {e}", grains.display()))?;
             let bonds = out.join(format!("vtk/bonds_{next:03}.vtk"));
@@ -525,7 +525,14 @@ struct GoOn {
 /// passed.
 fn snapshots_passed(snapshots: &[f64], done: &[CompressionRecord]) -> usize {
     let last = done.last().map_or(f64::NEG_INFINITY, |r| r.strain);
-    snapshots.iter().take_while(|&&s| last >= s - 1e-12).count()
+    snapshots.iter().take_while(|&&s| reached(last, s)).count()
+}
+
+/// Whether a record at `strain` has reached the snapshot at `snapshot`
+/// (both strains, to within rounding): the one rule of the writer and of
+/// a resumed test's count of snapshots written.
+fn reached(strain: f64, snapshot: f64) -> bool {
+    strain >= snapshot - 1e-12
 }
 
 /// Runs the test of `plan` on its prepared `rig` into `out` (with the

@@ -53,15 +53,13 @@ pub const TIME_SCALE_ERRORS: [(f64, f64); 6] = [
 /// stress): [`TIME_SCALE_ERRORS`] interpolated log-log, extended below its
 /// first point along its first segment; infinite past its last point.
 pub fn time_scale_error(i: f64) -> f64 {
-    let t = &TIME_SCALE_ERRORS;
-    let k = t.iter().position(|&(x, _)| x >= i);
-    let ((x0, e0), (x1, e1)) = match k {
-        Some(0) => (t[0], t[1]),
-        Some(k) => (t[k - 1], t[k]),
-        None => return f64::INFINITY,
-    };
-    let slope = (e1 / e0).ln() / (x1 / x0).ln();
-    e0 * (i / x0).powf(slope)
+    match TIME_SCALE_ERRORS.iter().position(|&(x, _)| x >= i) {
+        Some(k) => {
+            let ((x0, e0), slope) = segment(k);
+            e0 * (i / x0).powf(slope)
+        }
+        None => f64::INFINITY,
+    }
 }
 
 /// The inertial number at which [`time_scale_error`] reaches `error`
@@ -70,12 +68,19 @@ fn inertia_for_error(error: f64) -> f64 {
     let t = &TIME_SCALE_ERRORS;
     match t.iter().position(|&(_, e)| e >= error) {
         Some(k) => {
-            let ((x0, e0), (x1, e1)) = if k == 0 { (t[0], t[1]) } else { (t[k - 1], t[k]) };
-            let slope = (e1 / e0).ln() / (x1 / x0).ln();
+            let ((x0, e0), slope) = segment(k);
             x0 * (error / e0).powf(1.0 / slope)
         }
         None => t[t.len() - 1].0,
     }
+}
+
+/// The segment of [`TIME_SCALE_ERRORS`] that ends at its point `k` (the
+/// first segment for `k` = 0): its first point and its log-log slope.
+fn segment(k: usize) -> ((f64, f64), f64) {
+    let t = &TIME_SCALE_ERRORS;
+    let ((x0, e0), (x1, e1)) = if k == 0 { (t[0], t[1]) } else { (t[k - 1], t[k]) };
+    ((x0, e0), (e1 / e0).ln() / (x1 / x0).ln())
 }
 
 /// The time scale: with an automatic S, the largest S whose predicted

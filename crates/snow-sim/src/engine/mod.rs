@@ -134,7 +134,7 @@ struct BatchScratch {
 /// History layout of one pair: the normal law's values, then the
 /// tangential law's, then (if bonds may form) the time in contact, padded
 /// to at least one value.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 struct Layout {
     width: usize,

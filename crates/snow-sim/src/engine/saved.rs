@@ -50,7 +50,7 @@ impl ContactEngine {
         material_pairs: usize,
     ) -> Result<(), String> {
         let (l, r) = (self.layout, restored.layout);
-        if (l.width, l.normal, l.tangential, l.age) != (r.width, r.normal, r.tangential, r.age) {
+        if l != r {
             return Err(format!(
                 "pair history of {} values ({} normal, {} tangential, age {:?}) where the laws keep {} ({}, {}, {:?})",
                 r.width, r.normal, r.tangential, r.age, l.width, l.normal, l.tangential, l.age
@@ -60,7 +60,8 @@ impl ContactEngine {
         let fits = |store: &PairStore, second_bound: usize| {
             store.width() == l.width
                 && store.history().len() == store.len() * l.width
-                && store.keys().len() == store.len()
+                && store.first().len() == store.len()
+                && store.second().len() == store.len()
                 && store.first().iter().all(|&i| (i as usize) < grains)
                 && store.second().iter().all(|&j| (j as usize) < second_bound)
         };

@@ -103,9 +103,8 @@ impl Simulation {
     /// bitwise that of the saved simulation. A state that does not fit
     /// (another number of grains or walls, another history layout, an
     /// index out of range) is refused and the simulation left as it was.
-    pub fn restore(&mut self, state: SimulationState) -> Result<(), RestoreError> {
-        self.check_restorable(&state).map_err(|what| RestoreError { what })?;
-        let s = state;
+    pub fn restore(&mut self, s: SimulationState) -> Result<(), RestoreError> {
+        self.check_restorable(&s).map_err(|what| RestoreError { what })?;
         if let (Some(engine), Some(saved)) = (&mut self.bonds, s.bonds) {
             engine
                 .restore(saved, s.particles.len())

@@ -54,10 +54,16 @@ impl Resumable<'_> {
             records: self.records.to_vec(),
             loading: self.test.at,
             sim: rig.sim.state(),
-            rig: (rig.sim.particles().len(), rig.height, rig.area),
+            rig: fingerprint(rig),
             wall_time_s: self.wall_time_s,
         }
     }
+}
+
+/// What a rig built anew for a resumed test must share with the rig of
+/// its checkpoint: grains, initial height (m) and cross-section (m²).
+fn fingerprint(rig: &Rig) -> (usize, f64, f64) {
+    (rig.sim.particles().len(), rig.height, rig.area)
 }
 
 impl CompressionCheckpoint {
@@ -80,7 +86,7 @@ impl CompressionCheckpoint {
         mut rig: Rig,
         records: usize,
     ) -> Result<(Loading<'_>, Vec<CompressionRecord>, f64), CompressionError> {
-        let fits = self.rig == (rig.sim.particles().len(), rig.height, rig.area) && self.records.len() <= records;
+        let fits = self.rig == fingerprint(&rig) && self.records.len() <= records;
         if !fits {
             return Err(CompressionError::Checkpoint(format!(
                 "it was taken of {} grains, {} m high, {} m² across, at record {}; this test has {} grains, {} m, \
